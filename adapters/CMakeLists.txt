@@ -1,0 +1,9 @@
+# adapters/: binds solvers to the protocol through the participant runtime, and the CLI.
+add_library(swashplate_adapters STATIC models.cpp testphysics/oscillator_servers.cpp)
+target_include_directories(swashplate_adapters PUBLIC ${SWASHPLATE_SOURCE_DIR})
+target_link_libraries(swashplate_adapters PUBLIC swashplate_runtime swashplate_case swashplate_testphysics
+  PRIVATE swashplate_warnings)
+
+add_executable(swashplate cli/main.cpp)
+target_link_libraries(swashplate PRIVATE swashplate_adapters swashplate_launcher swashplate_orchestrator CLI11::CLI11
+  swashplate_warnings)

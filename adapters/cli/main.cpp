@@ -1,0 +1,174 @@
+// swashplate: `run CASE`, `serve ROLE`, `check CASE`, `version`.
+#include "adapters/models.hpp"
+#include "case.pb.h"
+#include "hub/case/case_loader.hpp"
+#include "hub/case/case_validation.hpp"
+#include "hub/launcher/launcher.hpp"
+#include "hub/orchestrator/orchestrator.hpp"
+#include "hub/runtime/participant_runtime.hpp"
+#include "swashplate/schema_hash.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+namespace {
+
+using namespace swashplate;
+
+constexpr int kExitBadInput = 2;
+
+std::string selfExe() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("swashplate") : p.string();
+}
+
+void setUpLogging(const std::string& who, bool verbose) {
+  auto logger = spdlog::stderr_color_mt(who);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info);
+}
+
+// Loads, fills defaults and validates; prints every problem and returns nullopt on bad input.
+std::optional<cases::LoadedCase> loadValid(const std::string& path) {
+  try {
+    auto loaded = cases::loadCase(path);
+    cases::applyDefaults(loaded.value);
+    cases::requireValid(loaded, adapters::modelInfo);
+    return loaded;
+  } catch (const cases::CaseInvalid& e) {
+    std::cerr << e.what() << (std::string(e.what()).ends_with('\n') ? "" : "\n");
+    std::cerr << fmt::format("{}: invalid case ({} problem{})\n", path, e.diagnostics().size(),
+                             e.diagnostics().size() == 1 ? "" : "s");
+    return std::nullopt;
+  }
+}
+
+int runCase(const std::string& path, const std::string& output, std::optional<uint32_t> domain_override,
+            std::string profile, bool quiet) {
+  auto loaded = loadValid(path);
+  if (!loaded) return kExitBadInput;
+  const casefile::Case& c = loaded->value;
+  const uint32_t domain = domain_override.value_or(c.transport().domain());
+  if (domain > 230) {
+    std::cerr << fmt::format("--domain {}: expected a DDS domain id in 0..230\n", domain);
+    return kExitBadInput;
+  }
+  if (profile.empty()) profile = c.transport().profile();
+  const auto lease = std::chrono::milliseconds(std::llround(c.coupling().liveliness_lease() * 1000.0));
+  // Children and this process share the participant lease through the profile's variable.
+  setenv("SWASHPLATE_DDS_LEASE", fmt::format("{} ms", lease.count()).c_str(), 1);
+
+  runtime::SignalWatcher signals;
+  launcher::Launcher launcher(signals);
+  std::vector<launcher::ServerLaunch> servers;
+  const std::string exe = selfExe();
+  for (const auto& p : c.participants()) {
+    if (p.launch() == casefile::EXTERNAL) continue;
+    const std::string role = p.role() == casefile::STRUCTURE ? "structure" : p.role() == casefile::AERO ? "aero" : "control";
+    servers.push_back({p.name(), {exe, "serve", role, "--name", p.name(), "--domain", std::to_string(domain),
+                                  "--dds-profile", profile, "--lease-ms", std::to_string(lease.count()),
+                                  "--config-timeout", "60"}});
+  }
+  orchestrator::OrchestratorOptions options;
+  options.output_dir = output.empty() ? std::filesystem::path(c.output().directory()) : std::filesystem::path(output);
+  options.domain = domain;
+  options.profile = profile;
+  options.lease = lease;
+  options.progress = !quiet;
+  options.resolved_case = cases::resolvedText(c);
+  options.case_hash = cases::caseHash(c);
+  int code = 1;
+  try {
+    launcher.start(servers);
+    code = orchestrator::runOrchestrator(c, options, signals, &launcher);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    code = 1;
+  }
+  launcher.stopAll(std::chrono::seconds(5));
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread exists: signals go to the watcher thread only (hub/runtime/signals.hpp).
+  runtime::SignalWatcher::blockSignals();
+
+  CLI::App app{"swashplate: distributed aeroelastic co-simulation hub"};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "debug logging");
+
+  std::string case_path, output, profile;
+  std::optional<uint32_t> domain;
+  bool quiet = false;
+  auto* run = app.add_subcommand("run", "run a case: start the orchestrator and its servers on this host");
+  run->add_option("case", case_path, "case file (protobuf text, see idl/case.proto)")->required();
+  run->add_option("-o,--output", output, "output folder (default: the case's output.directory)");
+  run->add_option("--domain", domain, "DDS domain id, overrides the case");
+  run->add_option("--dds-profile", profile, "loopback, lan, or a Cyclone DDS XML file; overrides the case");
+  run->add_flag("-q,--quiet", quiet, "no progress lines");
+
+  auto* check = app.add_subcommand("check", "validate a case without running it");
+  check->add_option("case", case_path, "case file")->required();
+
+  runtime::ServeOptions serve_options;
+  int64_t lease_ms = 4000, config_timeout = 0;
+  uint32_t serve_domain = 0;
+  auto* serve = app.add_subcommand("serve", "run a generic server daemon; it gets its case from the orchestrator");
+  serve->add_option("role", serve_options.role, "structure or aero")->required()->check(CLI::IsMember({"structure", "aero"}));
+  serve->add_option("--name", serve_options.name, "participant name in the case (default: the role)");
+  serve->add_option("--domain", serve_domain, "DDS domain id")->check(CLI::Range(0, 230));
+  serve->add_option("--dds-profile", serve_options.profile, "loopback (default), lan, or a Cyclone DDS XML file");
+  serve->add_option("--lease-ms", lease_ms, "liveliness lease in ms (>= 3000)")->check(CLI::Range(int64_t{3000}, int64_t{3600000}));
+  serve->add_option("--config-timeout", config_timeout, "seconds to wait for a run configuration; 0 = forever");
+  serve->add_option("--fake-schema-hash", serve_options.schema_hash_override,
+                    "TESTING ONLY: announce this schema hash instead of the build's")->group("");
+
+  app.add_subcommand("version", "print version and schema hash");
+
+  CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("version")) {
+    fmt::print("swashplate {} (schema {})\n", kVersion, kSchemaHash);
+    return 0;
+  }
+  if (check->parsed()) {
+    auto loaded = loadValid(case_path);
+    if (!loaded) return kExitBadInput;
+    fmt::print("{}: valid ({} participants, {} surfaces, {} steps of {} s)\n", case_path,
+               loaded->value.participants_size(), loaded->value.surfaces_size(),
+               std::llround(std::ceil((loaded->value.time().end() - loaded->value.time().start()) / loaded->value.time().dt() - 1e-9)),
+               loaded->value.time().dt());
+    return 0;
+  }
+  if (run->parsed()) {
+    setUpLogging("run", verbose);
+    return runCase(case_path, output, domain, profile, quiet);
+  }
+  if (serve->parsed()) {
+    if (serve_options.name.empty()) serve_options.name = serve_options.role;
+    setUpLogging(serve_options.name, verbose);
+    serve_options.domain = serve_domain;
+    serve_options.lease = std::chrono::milliseconds(lease_ms);
+    serve_options.config_timeout = std::chrono::seconds(config_timeout);
+    setenv("SWASHPLATE_DDS_LEASE", fmt::format("{} ms", lease_ms).c_str(), 0);
+    try {
+      runtime::SignalWatcher signals;
+      return runtime::serve(serve_options, adapters::makeServer, signals);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return 1;
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,64 @@
+#include "adapters/models.hpp"
+
+#include "adapters/testphysics/oscillator_servers.hpp"
+#include "case.pb.h"
+
+#include <fmt/format.h>
+
+#include <functional>
+#include <stdexcept>
+
+namespace swashplate::adapters {
+
+namespace {
+
+using Factory = std::unique_ptr<runtime::Server> (*)(const casefile::Case&, const casefile::Participant&);
+
+struct ModelEntry {
+  casefile::Role role;
+  const char* model;
+  casefile::Participant::ConfigCase config;
+  Factory factory;
+  std::vector<protocol::Channel> (*channels)();
+};
+
+std::vector<protocol::Channel> noChannels() { return {}; }
+
+const std::vector<ModelEntry>& registry() {
+  static const std::vector<ModelEntry> entries{
+      {casefile::STRUCTURE, "oscillator_mass", casefile::Participant::kOscillatorMass, makeOscillatorStructure,
+       oscillatorStructureChannels},
+      {casefile::AERO, "oscillator_mass", casefile::Participant::kOscillatorMass, makeOscillatorAero,
+       oscillatorAeroChannels},
+      {casefile::STRUCTURE, "null", casefile::Participant::kNullPhysics, makeNullStructure, noChannels},
+      {casefile::AERO, "null", casefile::Participant::kNullPhysics, makeNullAero, noChannels},
+  };
+  return entries;
+}
+
+const ModelEntry* find(const casefile::Participant& p) {
+  for (const auto& e : registry())
+    if (e.role == p.role() && p.model() == e.model && p.config_case() == e.config) return &e;
+  return nullptr;
+}
+
+}  // namespace
+
+std::unique_ptr<runtime::Server> makeServer(const casefile::Case& c, const casefile::Participant& p) {
+  const ModelEntry* e = find(p);
+  if (!e)
+    throw std::invalid_argument(fmt::format("participant '{}': model '{}' is unknown for its role, or its "
+                                            "configuration block does not match the model",
+                                            p.name(), p.model()));
+  return e->factory(c, p);
+}
+
+std::optional<cases::ModelInfo> modelInfo(const casefile::Participant& p) {
+  const ModelEntry* e = find(p);
+  if (!e) return std::nullopt;
+  cases::ModelInfo info;
+  for (const auto& ch : e->channels()) info.sensor_channels.push_back(ch.name);
+  return info;
+}
+
+}  // namespace swashplate::adapters

@@ -1,0 +1,22 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- swashplate default DDS profile: loopback only, unicast discovery, so runs and tests never touch
+     other interfaces. MaxAutoParticipantIndex is raised because Cyclone DDS 0.10 fits only about
+     10 participants per host and domain in this mode otherwise (DESIGN.md section 3). -->
+<CycloneDDS xmlns="https://cdds.io/config">
+  <Domain Id="any">
+    <General>
+      <Interfaces>
+        <NetworkInterface name="lo"/>
+      </Interfaces>
+      <AllowMulticast>false</AllowMulticast>
+    </General>
+    <Discovery>
+      <ParticipantIndex>auto</ParticipantIndex>
+      <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>
+      <Peers>
+        <Peer address="127.0.0.1"/>
+      </Peers>
+      <LeaseDuration>${SWASHPLATE_DDS_LEASE:-4 s}</LeaseDuration>
+    </Discovery>
+  </Domain>
+</CycloneDDS>

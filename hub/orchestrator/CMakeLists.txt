@@ -1,0 +1,4 @@
+# Orchestrator: run configuration, coupling schemes, output folder.
+add_library(swashplate_orchestrator STATIC orchestrator.cpp run_outputs.cpp)
+target_include_directories(swashplate_orchestrator PUBLIC ${SWASHPLATE_SOURCE_DIR})
+target_link_libraries(swashplate_orchestrator PUBLIC swashplate_runtime PRIVATE swashplate_warnings)

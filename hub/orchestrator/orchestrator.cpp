@@ -1,0 +1,517 @@
+#include "hub/orchestrator/orchestrator.hpp"
+
+#include "case.pb.h"
+#include "hub/orchestrator/run_outputs.hpp"
+#include "hub/protocol/codec.hpp"
+#include "hub/protocol/inbox.hpp"
+#include "hub/runtime/waiter.hpp"
+#include "swashplate/schema_hash.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace swashplate::orchestrator {
+
+namespace {
+
+using namespace std::chrono_literals;
+using protocol::Action;
+using protocol::Status;
+using runtime::Clock;
+
+constexpr const char* kName = "orchestrator";
+
+Clock::duration secondsToDuration(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+std::string roleName(casefile::Role r) {
+  switch (r) {
+    case casefile::STRUCTURE: return "structure";
+    case casefile::AERO: return "aero";
+    case casefile::CONTROL: return "control";
+    default: return "unspecified";
+  }
+}
+
+std::string jsonEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+      continue;
+    }
+    out += c;
+  }
+  return out;
+}
+
+// Why a run stops before its end: who, at which step, and what happened.
+struct Abort {
+  std::string participant;  // empty when no single participant is to blame
+  std::string message;
+  int exit_code = 1;
+};
+
+struct PeerState {
+  protocol::Announcement announcement;
+  dds_instance_handle_t writer = 0;
+  bool alive = true;
+};
+
+class Orchestrator {
+ public:
+  Orchestrator(const casefile::Case& c, const OrchestratorOptions& o, runtime::SignalWatcher& s, RunMonitor* m)
+      : case_(c),
+        options_(o),
+        signals_(s),
+        monitor_(m),
+        outputs_(o.output_dir),
+        participant_(o.domain, o.profile),
+        topics_(participant_),
+        wake_(participant_),
+        waiter_(participant_),
+        announce_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
+        peers_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
+        config_writer_(participant_, topics_.run_config, transport::QosProfile::Latched),
+        command_writer_(participant_, topics_.step_command, transport::QosProfile::Command),
+        report_reader_(participant_, topics_.step_report, transport::QosProfile::Command),
+        loads_reader_(participant_, topics_.loads, transport::QosProfile::StepData),
+        coupled_writer_(participant_, topics_.coupled_loads, transport::QosProfile::StepData),
+        signal_reader_(participant_, topics_.signals, transport::QosProfile::StepData),
+        directory_reader_(participant_, topics_.channel_directory, transport::QosProfile::Latched) {
+    for (const auto& p : case_.participants()) servers_.push_back(p.name());
+    for (const auto& surface : case_.surfaces()) {
+      for (const auto& p : case_.participants()) {
+        const bool lists = std::find(p.surfaces().begin(), p.surfaces().end(), surface.name()) != p.surfaces().end();
+        if (!lists) continue;
+        if (p.role() == casefile::STRUCTURE) structure_surfaces_.push_back(surface.name());
+        if (p.role() == casefile::AERO && !active_aero_.count(surface.name())) active_aero_[surface.name()] = p.name();
+      }
+    }
+    signals_.onSignal([this](int) { wake_.trigger(); });
+    waiter_.watchGuard(wake_, [] {});
+    waiter_.watch(peers_.condition(), [this] { drainPeers(); });
+    waiter_.watch(report_reader_.condition(), [this] {
+      report_reader_.take([this](const swashplate_StepReport& r, const dds_sample_info_t&) {
+        auto report = protocol::decode(r);
+        if (report.tag.seq == seq_ && report.tag.epoch == epoch_) reports_[report.participant] = std::move(report);
+      });
+    });
+    waiter_.watch(loads_reader_.condition(), [this] {
+      loads_reader_.take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
+        auto sample = protocol::decode(l);
+        const std::string key = sample.surface + "|" + sample.producer;  // before the sample is moved
+        const protocol::Tag tag = sample.tag;
+        loads_.put(key, tag, std::move(sample));
+      });
+    });
+    waiter_.watch(signal_reader_.condition(), [this] {
+      signal_reader_.take([this](const swashplate_Signals& sig, const dds_sample_info_t&) {
+        auto sample = protocol::decode(sig);
+        if (sample.kind != protocol::ChannelKind::Sensor) return;
+        const std::string key = sample.producer;  // before the sample is moved
+        const protocol::Tag tag = sample.tag;
+        signals_in_.put(key, tag, std::move(sample));
+      });
+    });
+    waiter_.watch(directory_reader_.condition(), [this] {
+      directory_reader_.take([this](const swashplate_ChannelDirectory& d, const dds_sample_info_t&) {
+        auto dir = protocol::decode(d);
+        if (dir.kind == protocol::ChannelKind::Sensor) directories_[dir.producer] = std::move(dir);
+      });
+    });
+    loads_.fence(epoch_);
+    signals_in_.fence(epoch_);
+  }
+
+  ~Orchestrator() { signals_.clearCallbacks(); }
+
+  int run() {
+    outputs_.writeFile("case.resolved.txt", options_.resolved_case);
+    writeManifest("starting");
+    try {
+      publishConfig();
+      awaitParticipants();
+      setUpHistories();
+      writeManifest("running");
+      initialize();
+      const int64_t steps = stepCount();
+      run_start_ = Clock::now();
+      for (int64_t n = 0; n < steps; ++n) advance(static_cast<int32_t>(n), steps);
+      finish();
+      writeManifest("finished");
+      writeSummary("finished", "");
+      if (options_.progress) spdlog::info("run finished: {} steps; outputs in {}", steps, outputs_.directory().string());
+      return 0;
+    } catch (const Abort& abort) {
+      return stop(abort);
+    } catch (const std::exception& e) {
+      return stop(Abort{"", e.what(), 1});
+    }
+  }
+
+ private:
+  // ---- discovery and configuration -------------------------------------------------------------
+
+  void drainPeers() {
+    peers_.take(
+        [this](const swashplate_Participant& p, const dds_sample_info_t& info) {
+          auto a = protocol::decode(p);
+          spdlog::debug("announcement: {} role {} pid {} on {}", a.name, a.role, a.pid, a.host);
+          if (a.name == kName) return;
+          auto it = peers_by_name_.find(a.name);
+          if (it != peers_by_name_.end() && it->second.alive && it->second.writer != info.publication_handle &&
+              !duplicate_) {
+            duplicate_ = Abort{a.name, fmt::format("two processes announce the participant name '{}': pid {} on {} and "
+                                                   "pid {} on {}; names must be unique",
+                                                   a.name, it->second.announcement.pid, it->second.announcement.host,
+                                                   a.pid, a.host)};
+          }
+          const std::string name = a.name;  // not a.name below: the right side is evaluated (and moved) first
+          peers_by_name_[name] = PeerState{std::move(a), info.publication_handle, true};
+        },
+        [this](const swashplate_Participant& p, const dds_sample_info_t& info) {
+          if (info.instance_state == DDS_IST_ALIVE) return;
+          spdlog::debug("participant {} is no longer alive (instance state {})", p.name, static_cast<int>(info.instance_state));
+          auto it = peers_by_name_.find(p.name);
+          if (it != peers_by_name_.end()) it->second.alive = false;
+        });
+  }
+
+  // Everything that can end the run while we wait; throws Abort.
+  void checkRun() {
+    if (signals_.stopRequested())
+      throw Abort{"", fmt::format("interrupted by signal {}", signals_.stopSignal()), 128 + signals_.stopSignal()};
+    if (duplicate_) throw *duplicate_;
+    if (monitor_) {
+      if (auto why = monitor_->check()) throw Abort{"", *why, 1};
+    }
+    if (!finishing_) {
+      for (const auto& name : servers_) {
+        auto it = peers_by_name_.find(name);
+        if (it != peers_by_name_.end() && !it->second.alive)
+          throw Abort{name, fmt::format("participant '{}' was lost (process gone or liveliness lease of {} ms expired)",
+                                        name, options_.lease.count())};
+      }
+    }
+  }
+
+  void publishConfig() {
+    std::string pb;
+    {
+      google::protobuf::io::StringOutputStream stream(&pb);
+      google::protobuf::io::CodedOutputStream coded(&stream);
+      coded.SetSerializationDeterministic(true);
+      case_.SerializeToCodedStream(&coded);
+    }
+    protocol::publish(config_writer_, protocol::RunConfig{case_.name(), epoch_, options_.case_hash, kSchemaHash, pb});
+    protocol::publish(announce_, protocol::Announcement{kName, "orchestrator", "", "", getpid(), kVersion, kSchemaHash});
+  }
+
+  Clock::time_point startupDeadline() const {
+    return Clock::now() + secondsToDuration(case_.coupling().startup_timeout());
+  }
+
+  void awaitParticipants() {
+    std::vector<std::string> missing;
+    const auto deadline = startupDeadline();
+    const bool ok = waiter_.waitUntil(
+        [&] {
+          checkRun();
+          missing.clear();
+          for (const auto& p : case_.participants()) {
+            auto it = peers_by_name_.find(p.name());
+            if (it == peers_by_name_.end()) {
+              missing.push_back(p.name());
+              continue;
+            }
+            const auto& a = it->second.announcement;
+            if (a.schema_hash != kSchemaHash)
+              throw Abort{p.name(), fmt::format("participant '{}' (pid {} on {}) has schema hash {}, this run has {}: "
+                                                "refused; run the same swashplate build on every host",
+                                                p.name(), a.pid, a.host, a.schema_hash, kSchemaHash)};
+            if (a.role != roleName(p.role()))
+              throw Abort{p.name(), fmt::format("participant '{}' serves role {}, the case gives it role {}", p.name(),
+                                                a.role, roleName(p.role()))};
+          }
+          return missing.empty();
+        },
+        deadline);
+    if (!ok) {
+      std::string hint;
+      for (const auto& m : missing)
+        for (const auto& p : case_.participants())
+          if (p.name() == m && p.launch() == casefile::EXTERNAL)
+            hint += fmt::format("; start it with `swashplate serve {} --name {} --domain {}`", roleName(p.role()), m,
+                                options_.domain);
+      throw Abort{"", fmt::format("participants did not announce themselves within {} s: {}{}",
+                                  case_.coupling().startup_timeout(), fmt::join(missing, ", "), hint)};
+    }
+    // Commands and coupled loads are volatile: their readers must be matched before anything is sent.
+    const std::size_t n_structure = static_cast<std::size_t>(std::count_if(
+        case_.participants().begin(), case_.participants().end(), [](const auto& p) { return p.role() == casefile::STRUCTURE; }));
+    const bool matched = waiter_.waitUntil(
+        [&] {
+          checkRun();
+          return command_writer_.matchedReaders() >= servers_.size() && coupled_writer_.matchedReaders() >= n_structure;
+        },
+        startupDeadline(), 5ms);
+    if (!matched)
+      throw Abort{"", fmt::format("DDS endpoints did not match within {} s: commands reach {} of {} servers, coupled "
+                                  "loads {} of {} structures",
+                                  case_.coupling().startup_timeout(), command_writer_.matchedReaders(), servers_.size(),
+                                  coupled_writer_.matchedReaders(), n_structure)};
+  }
+
+  void writeManifest(const std::string& status) const {
+    std::string participants;
+    for (const auto& p : case_.participants()) {
+      auto it = peers_by_name_.find(p.name());
+      const protocol::Announcement a = it == peers_by_name_.end() ? protocol::Announcement{} : it->second.announcement;
+      participants += fmt::format(
+          "{}    {{\"name\": \"{}\", \"role\": \"{}\", \"model\": \"{}\", \"host\": \"{}\", \"pid\": {}, "
+          "\"version\": \"{}\", \"schema_hash\": \"{}\"}}",
+          participants.empty() ? "" : ",\n", jsonEscape(p.name()), roleName(p.role()), jsonEscape(p.model()),
+          jsonEscape(a.host), a.pid, jsonEscape(a.version), jsonEscape(a.schema_hash));
+    }
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    outputs_.writeFile("manifest.json",
+                       fmt::format("{{\n  \"case\": \"{}\",\n  \"case_hash\": \"{}\",\n  \"schema_hash\": \"{}\",\n"
+                                   "  \"version\": \"{}\",\n  \"orchestrator\": {{\"host\": \"{}\", \"pid\": {}}},\n"
+                                   "  \"domain\": {},\n  \"status\": \"{}\",\n  \"participants\": [\n{}\n  ]\n}}\n",
+                                   jsonEscape(case_.name()), options_.case_hash, kSchemaHash, kVersion,
+                                   jsonEscape(host), getpid(), options_.domain, status, participants));
+  }
+
+  void setUpHistories() {
+    const bool ok = waiter_.waitUntil(
+        [&] {
+          checkRun();
+          return std::all_of(servers_.begin(), servers_.end(), [&](const auto& s) { return directories_.count(s) != 0; });
+        },
+        startupDeadline());
+    if (!ok) throw Abort{"", "not every participant published its channel directory in time"};
+    const auto& wanted = case_.output().channels();
+    std::vector<ColumnSpec> columns{{"time", "s"}, {"step", "-"}};
+    for (const auto& producer : servers_) {
+      const auto& dir = directories_.at(producer);
+      if (!dir.channels.empty()) signal_producers_.push_back(producer);
+      for (std::size_t i = 0; i < dir.channels.size(); ++i) {
+        const std::string full = producer + "." + dir.channels[i].name;
+        if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), full) == wanted.end()) continue;
+        columns.push_back({full, dir.channels[i].unit});
+        recorded_.push_back({producer, i});
+      }
+    }
+    outputs_.histories = CsvWriter(outputs_.directory() / "histories.csv", columns);
+    std::vector<ColumnSpec> log{{"step", "-"}, {"time", "s"}, {"wall", "s"}};
+    for (const auto& s : servers_) log.push_back({s + ".wall", "s"});
+    outputs_.couplingLog = CsvWriter(outputs_.directory() / "coupling_log.csv", log);
+  }
+
+  // ---- stepping ---------------------------------------------------------------------------------
+
+  int64_t stepCount() const {
+    const auto& t = case_.time();
+    return static_cast<int64_t>(std::llround(std::ceil((t.end() - t.start()) / t.dt() - 1e-9)));
+  }
+
+  // t_n from the step index, never accumulated, so every participant computes the same times.
+  double timeOf(int64_t n) const { return case_.time().start() + static_cast<double>(n) * case_.time().dt(); }
+
+  protocol::Scheme scheme() const {
+    return case_.coupling().scheme() == casefile::PARALLEL ? protocol::Scheme::Parallel : protocol::Scheme::Serial;
+  }
+
+  void send(Action action, int32_t step) {
+    ++seq_;
+    reports_.clear();
+    current_step_ = step;
+    protocol::publish(command_writer_,
+                      protocol::StepCommand{protocol::Tag{epoch_, step, 0, seq_}, timeOf(step), case_.time().dt(), action,
+                                            scheme(), servers_});
+  }
+
+  // Waits for every report on the current command and every output of time level `level`.
+  void collect(int32_t level, const char* what) {
+    const protocol::TagKey want{epoch_, level, 0};
+    const auto deadline = Clock::now() + secondsToDuration(case_.coupling().step_deadline());
+    const bool ok = waiter_.waitUntil(
+        [&] {
+          checkRun();
+          for (const auto& [name, report] : reports_)
+            if (report.status != Status::Ok)
+              throw Abort{name, fmt::format("{} reported {}: {}", name, protocol::toString(report.status), report.message)};
+          if (reports_.size() < servers_.size()) return false;
+          for (const auto& [surface, aero] : active_aero_)
+            if (!loads_.has(surface + "|" + aero, want)) return false;
+          for (const auto& producer : signal_producers_)
+            if (!signals_in_.has(producer, want)) return false;
+          return true;
+        },
+        deadline);
+    if (!ok) {
+      std::vector<std::string> late;
+      for (const auto& s : servers_)
+        if (!reports_.count(s)) late.push_back(fmt::format("{} (report)", s));
+      for (const auto& [surface, aero] : active_aero_)
+        if (!loads_.has(surface + "|" + aero, want)) late.push_back(fmt::format("{} (loads on '{}')", aero, surface));
+      for (const auto& producer : signal_producers_)
+        if (!signals_in_.has(producer, want)) late.push_back(fmt::format("{} (sensors)", producer));
+      throw Abort{"", fmt::format("{} step {}: nothing from {} within the step deadline of {} s (a hung solver?)", what,
+                                  current_step_, fmt::join(late, ", "), case_.coupling().step_deadline())};
+    }
+  }
+
+  // Forwards the active aero loads of level `level` to the structure, and records the level.
+  void accept(int32_t level) {
+    const protocol::TagKey want{epoch_, level, 0};
+    for (const auto& surface : structure_surfaces_) {
+      auto it = active_aero_.find(surface);
+      if (it == active_aero_.end()) continue;
+      auto sample = *loads_.take(surface + "|" + it->second, want);
+      sample.producer = kName;
+      sample.tag = protocol::Tag{epoch_, level, 0, seq_};
+      protocol::publishLoads(coupled_writer_, sample);
+    }
+    std::map<std::string, protocol::SignalSample> by_producer;
+    for (const auto& producer : signal_producers_) by_producer[producer] = *signals_in_.take(producer, want);
+    std::vector<double> row{timeOf(level), static_cast<double>(level)};
+    for (const auto& [producer, index] : recorded_) row.push_back(by_producer.at(producer).values.at(index));
+    if (case_.output().history_interval() <= 1 || level % static_cast<int32_t>(case_.output().history_interval()) == 0)
+      outputs_.histories.row(row);
+    loads_.consumedBefore(level + 1);
+    signals_in_.consumedBefore(level + 1);
+    last_accepted_ = level;
+  }
+
+  void logStep(int32_t step, Clock::time_point t0) {
+    std::vector<double> row{static_cast<double>(step), timeOf(step), std::chrono::duration<double>(Clock::now() - t0).count()};
+    for (const auto& s : servers_) row.push_back(reports_.count(s) ? reports_.at(s).wall_time : 0.0);
+    outputs_.couplingLog.row(row);
+  }
+
+  void initialize() {
+    const auto t0 = Clock::now();
+    send(Action::Initialize, 0);
+    collect(0, "INITIALIZE");
+    accept(0);
+    logStep(0, t0);
+  }
+
+  void advance(int32_t n, int64_t steps) {
+    const auto t0 = Clock::now();
+    send(Action::Advance, n);
+    collect(n + 1, "ADVANCE");
+    accept(n + 1);
+    logStep(n + 1, t0);
+    showProgress(n + 1, steps);
+  }
+
+  void showProgress(int64_t done, int64_t steps) {
+    if (!options_.progress) return;
+    const auto now = Clock::now();
+    if (done != steps && now - last_progress_ < 1s) return;
+    last_progress_ = now;
+    const double elapsed = std::chrono::duration<double>(now - run_start_).count();
+    const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(steps - done) / rate : 0.0;
+    fmt::print(stderr, "step {}/{}  t = {:.6g} s  {:.0f} steps/s  ETA {:.1f} s\n", done, steps, timeOf(done), rate, eta);
+    std::fflush(stderr);
+  }
+
+  void finish() {
+    finishing_ = true;
+    if (monitor_) monitor_->finishing();
+    send(Action::Finish, static_cast<int32_t>(last_accepted_));
+    // Servers exit after FINISH; a missing goodbye is worth a warning, not a failed run.
+    const bool ok = waiter_.waitUntil([&] { return reports_.size() >= servers_.size(); }, Clock::now() + 10s);
+    if (!ok) spdlog::warn("not every server acknowledged FINISH");
+    (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(2));
+  }
+
+  int stop(const Abort& abort) {
+    const std::string where = last_accepted_ < 0
+                                  ? std::string("before step 0")
+                                  : fmt::format("at step {} (t = {:.6g} s; steps 0..{} are in the outputs)",
+                                                current_step_, timeOf(current_step_), last_accepted_);
+    const std::string who = abort.participant.empty() ? "" : fmt::format(" [{}]", abort.participant);
+    spdlog::error("run stopped {}{}: {}", where, who, abort.message);
+    spdlog::error("outputs so far are in {}", outputs_.directory().string());
+    try {
+      finishing_ = true;
+      if (monitor_) monitor_->finishing();
+      send(Action::Finish, std::max(current_step_, 0));
+      (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(1));
+      writeManifest("failed");
+      writeSummary("failed", fmt::format("stopped {}{}: {}", where, who, abort.message));
+    } catch (const std::exception& e) {
+      spdlog::error("while stopping: {}", e.what());
+    }
+    return abort.exit_code;
+  }
+
+  void writeSummary(const std::string& status, const std::string& detail) const {
+    outputs_.writeFile("summary.txt", fmt::format("case: {}\nstatus: {}\nlast accepted step: {}\nsimulated time: {:.9g} s\n{}",
+                                                  case_.name(), status, last_accepted_,
+                                                  last_accepted_ >= 0 ? timeOf(last_accepted_) : case_.time().start(),
+                                                  detail.empty() ? "" : detail + "\n"));
+  }
+
+  const casefile::Case& case_;
+  const OrchestratorOptions& options_;
+  runtime::SignalWatcher& signals_;
+  RunMonitor* monitor_;
+  RunOutputs outputs_;
+  transport::DomainParticipant participant_;
+  protocol::Topics topics_;
+  transport::GuardCondition wake_;
+  runtime::Waiter waiter_;
+  transport::Writer<swashplate_Participant> announce_;
+  transport::Reader<swashplate_Participant> peers_;
+  transport::Writer<swashplate_RunConfig> config_writer_;
+  transport::Writer<swashplate_StepCommand> command_writer_;
+  transport::Reader<swashplate_StepReport> report_reader_;
+  transport::Reader<swashplate_SurfaceLoads> loads_reader_;
+  transport::Writer<swashplate_SurfaceLoads> coupled_writer_;
+  transport::Reader<swashplate_Signals> signal_reader_;
+  transport::Reader<swashplate_ChannelDirectory> directory_reader_;
+
+  std::vector<std::string> servers_;
+  std::vector<std::string> structure_surfaces_;
+  std::map<std::string, std::string> active_aero_;  // surface -> aero server whose loads reach the structure
+  std::map<std::string, PeerState> peers_by_name_;
+  std::optional<Abort> duplicate_;
+  std::map<std::string, protocol::StepReport> reports_;
+  protocol::TaggedInbox<protocol::SurfaceSample> loads_;
+  protocol::TaggedInbox<protocol::SignalSample> signals_in_;
+  std::map<std::string, protocol::ChannelDirectory> directories_;
+  std::vector<std::string> signal_producers_;
+  std::vector<std::pair<std::string, std::size_t>> recorded_;
+  uint32_t epoch_ = 1;
+  uint64_t seq_ = 0;
+  int32_t current_step_ = -1;
+  int64_t last_accepted_ = -1;
+  bool finishing_ = false;
+  Clock::time_point run_start_ = Clock::now();
+  Clock::time_point last_progress_{};
+};
+
+}  // namespace
+
+int runOrchestrator(const casefile::Case& resolved, const OrchestratorOptions& options, runtime::SignalWatcher& signals,
+                    RunMonitor* monitor) {
+  Orchestrator orchestrator(resolved, options, signals, monitor);
+  return orchestrator.run();
+}
+
+}  // namespace swashplate::orchestrator

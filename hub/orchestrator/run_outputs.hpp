@@ -1,0 +1,50 @@
+// The output folder of one run (DESIGN.md section 8). Every row is flushed as it is written, so a
+// run that stops early keeps everything computed so far, and nothing is written twice.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace swashplate::orchestrator {
+
+struct ColumnSpec {
+  std::string name;  // "participant.channel"
+  std::string unit;
+};
+
+// A CSV file: two header rows (names, then units), then one row per record.
+class CsvWriter {
+ public:
+  CsvWriter() = default;
+  CsvWriter(const std::filesystem::path& path, const std::vector<ColumnSpec>& columns);
+  void row(const std::vector<double>& values);
+  bool isOpen() const noexcept { return file_ != nullptr; }
+
+ private:
+  struct Closer {
+    void operator()(std::FILE* f) const noexcept { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, Closer> file_;
+  std::filesystem::path path_;
+  std::size_t width_ = 0;
+};
+
+class RunOutputs {
+ public:
+  explicit RunOutputs(std::filesystem::path directory);
+  const std::filesystem::path& directory() const noexcept { return directory_; }
+
+  // Writes a whole small file at once (resolved case, manifest, summary); replaces it atomically.
+  void writeFile(const std::string& name, const std::string& content) const;
+
+  CsvWriter histories;    // histories.csv: time, step and the recorded sensor channels
+  CsvWriter couplingLog;  // coupling_log.csv: per step the wall time of each participant
+
+ private:
+  std::filesystem::path directory_;
+};
+
+}  // namespace swashplate::orchestrator

@@ -1,0 +1,418 @@
+#include "hub/runtime/participant_runtime.hpp"
+
+#include "case.pb.h"
+#include "hub/protocol/codec.hpp"
+#include "hub/protocol/inbox.hpp"
+#include "hub/protocol/layout.hpp"
+#include "hub/runtime/waiter.hpp"
+#include "swashplate/schema_hash.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <optional>
+
+namespace swashplate::runtime {
+
+namespace {
+
+using namespace std::chrono_literals;
+using protocol::Action;
+using protocol::Status;
+
+constexpr auto kForever = Clock::time_point::max();
+
+std::string hostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+std::string roleName(casefile::Role r) {
+  switch (r) {
+    case casefile::STRUCTURE: return "structure";
+    case casefile::AERO: return "aero";
+    case casefile::CONTROL: return "control";
+    default: return "unspecified";
+  }
+}
+
+// A step cannot proceed: the message says why; the runtime reports it and carries on.
+struct StepFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// The process must stop: signal, lost orchestrator, FINISH while waiting.
+struct Stop {
+  int exit_code;
+  std::string reason;
+};
+
+class Runtime {
+ public:
+  Runtime(const ServeOptions& o, const ServerFactory& f, SignalWatcher& s)
+      : options_(o),
+        factory_(f),
+        signals_(s),
+        participant_(o.domain, o.profile),
+        topics_(participant_),
+        wake_(participant_),
+        waiter_(participant_),
+        announce_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
+        peers_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
+        config_reader_(participant_, topics_.run_config, transport::QosProfile::Latched),
+        command_reader_(participant_, topics_.step_command, transport::QosProfile::Command),
+        report_writer_(participant_, topics_.step_report, transport::QosProfile::Command),
+        directory_writer_(participant_, topics_.channel_directory, transport::QosProfile::Latched),
+        signal_writer_(participant_, topics_.signals, transport::QosProfile::StepData) {
+    if (o.role == "structure") {
+      kinematics_writer_.emplace(participant_, topics_.kinematics, transport::QosProfile::StepData);
+      coupled_reader_.emplace(participant_, topics_.coupled_loads, transport::QosProfile::StepData);
+    } else if (o.role == "aero") {
+      kinematics_reader_.emplace(participant_, topics_.kinematics, transport::QosProfile::StepData);
+      loads_writer_.emplace(participant_, topics_.loads, transport::QosProfile::StepData);
+    } else {
+      throw std::runtime_error(fmt::format("serve: unknown role '{}'; expected structure or aero", o.role));
+    }
+    signals_.onSignal([this](int) { wake_.trigger(); });
+    waiter_.watchGuard(wake_, [] {});
+    waiter_.watch(peers_.condition(), [this] { drainPeers(); });
+    waiter_.watch(config_reader_.condition(), [this] {
+      config_reader_.take([this](const swashplate_RunConfig& c, const dds_sample_info_t&) { config_ = protocol::decode(c); });
+    });
+    waiter_.watch(command_reader_.condition(), [this] {
+      command_reader_.take([this](const swashplate_StepCommand& c, const dds_sample_info_t&) {
+        commands_.push_back(protocol::decode(c));
+      });
+    });
+    if (coupled_reader_) {
+      waiter_.watch(coupled_reader_->condition(), [this] {
+        coupled_reader_->take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
+          auto sample = protocol::decode(l);
+          if (sample.producer == "orchestrator") inputs_.put(sample.surface, sample.tag, std::move(sample.data));
+        });
+      });
+    }
+    if (kinematics_reader_) {
+      waiter_.watch(kinematics_reader_->condition(), [this] {
+        kinematics_reader_->take([this](const swashplate_SurfaceKinematics& k, const dds_sample_info_t&) {
+          auto sample = protocol::decode(k);
+          inputs_.put(sample.surface, sample.tag, std::move(sample.data));
+        });
+      });
+    }
+  }
+
+  ~Runtime() { signals_.clearCallbacks(); }
+
+  int run() {
+    protocol::publish(announce_, protocol::Announcement{name(), options_.role, "", hostName(), getpid(), kVersion,
+                                                        options_.schema_hash_override.empty() ? kSchemaHash
+                                                                                              : options_.schema_hash_override});
+    spdlog::info("{}: serving role {} on DDS domain {}, waiting for a run configuration", name(), options_.role,
+                 options_.domain);
+    try {
+      awaitConfig();
+      configure();
+      return commandLoop();
+    } catch (const Stop& stop) {
+      if (stop.exit_code != 0) spdlog::error("{}: {}", name(), stop.reason);
+      else spdlog::info("{}: {}", name(), stop.reason);
+      return stop.exit_code;
+    }
+  }
+
+ private:
+  const std::string& name() const { return options_.name; }
+
+  void drainPeers() {
+    peers_.take(
+        [this](const swashplate_Participant& p, const dds_sample_info_t&) { peer_roles_[p.name] = p.role; },
+        [this](const swashplate_Participant& p, const dds_sample_info_t& info) {
+          if (info.instance_state != DDS_IST_ALIVE && peer_roles_[p.name] == "orchestrator") orchestrator_lost_ = true;
+        });
+  }
+
+  // Throws Stop when the process has to end while it waits.
+  void checkStop() {
+    if (signals_.stopRequested())
+      throw Stop{128 + signals_.stopSignal(), fmt::format("stopped by signal {}", signals_.stopSignal())};
+    if (orchestrator_lost_ && !finishing_)
+      throw Stop{3, "the orchestrator was lost (its liveliness lease expired); stopping"};
+  }
+
+  void awaitConfig() {
+    const auto deadline = options_.config_timeout.count() > 0 ? Clock::now() + options_.config_timeout : kForever;
+    const bool got = waiter_.waitUntil(
+        [this] {
+          checkStop();
+          return config_.has_value();
+        },
+        deadline);
+    if (!got)
+      throw Stop{2, fmt::format("no run configuration within {} s (is an orchestrator running on domain {}?)",
+                                options_.config_timeout.count(), options_.domain)};
+  }
+
+  // Any problem here is reported as FAILED on INITIALIZE, so the orchestrator names this server.
+  void configure() {
+    try {
+      if (config_->schema_hash != announcedSchemaHash())
+        throw std::runtime_error(fmt::format("schema hash mismatch: this server has {}, the run has {}; run the same "
+                                             "swashplate build on every host",
+                                             announcedSchemaHash(), config_->schema_hash));
+      if (!case_.ParseFromString(config_->case_pb)) throw std::runtime_error("run configuration: case does not parse");
+      const auto& ps = case_.participants();
+      const auto it = std::find_if(ps.begin(), ps.end(), [&](const auto& p) { return p.name() == name(); });
+      if (it == ps.end()) throw std::runtime_error(fmt::format("the case '{}' has no participant named '{}'", case_.name(), name()));
+      entry_ = &*it;
+      if (roleName(entry_->role()) != options_.role)
+        throw std::runtime_error(fmt::format("participant '{}' has role {} in the case, but this server serves {}",
+                                             name(), roleName(entry_->role()), options_.role));
+      epoch_ = config_->epoch;
+      inputs_.fence(epoch_);
+      server_ = factory_(case_, *entry_);
+      channels_ = server_->sensorChannels();
+      protocol::publish(directory_writer_, protocol::ChannelDirectory{name(), protocol::ChannelKind::Sensor, channels_});
+      for (const auto& s : case_.surfaces()) station_counts_[s.name()] = static_cast<std::size_t>(s.stations_size());
+    } catch (const std::exception& e) {
+      config_error_ = e.what();
+      spdlog::error("{}: {}", name(), config_error_);
+    }
+  }
+
+  const std::string& announcedSchemaHash() const {
+    static const std::string built = kSchemaHash;
+    return options_.schema_hash_override.empty() ? built : options_.schema_hash_override;
+  }
+
+  std::size_t count(casefile::Role role) const {
+    return static_cast<std::size_t>(std::count_if(case_.participants().begin(), case_.participants().end(),
+                                                  [&](const auto& p) { return p.role() == role; }));
+  }
+
+  // Reliable delivery to a reader starts once the writer has matched it, so before step 0 every
+  // writer waits for the readers the case implies.
+  template <class W>
+  void awaitMatched(const W& writer, std::size_t expected) {
+    const double timeout = case_.coupling().startup_timeout() > 0 ? case_.coupling().startup_timeout() : 30.0;
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+    const bool ok = waiter_.waitUntil(
+        [&] {
+          checkStop();
+          return writer.matchedReaders() >= expected;
+        },
+        deadline, 5ms);
+    if (!ok)
+      throw StepFailure(fmt::format("writer on {} matched {} of {} expected readers within {} s", writer.topicName(),
+                                    writer.matchedReaders(), expected, timeout));
+  }
+
+  int commandLoop() {
+    for (;;) {
+      waiter_.waitUntil(
+          [this] {
+            checkStop();
+            return !commands_.empty();
+          },
+          kForever);
+      const protocol::StepCommand cmd = commands_.front();
+      commands_.pop_front();
+      if (cmd.tag.epoch < epoch_) continue;  // fenced off
+      if (std::find(cmd.expected.begin(), cmd.expected.end(), name()) == cmd.expected.end()) continue;
+      if (cmd.action == Action::Finish) {
+        finishing_ = true;
+        if (server_) server_->finish();
+        report(cmd, Status::Ok, "", 0.0);
+        flushReports();
+        spdlog::info("{}: finished", name());
+        return 0;
+      }
+      execute(cmd);
+    }
+  }
+
+  void execute(const protocol::StepCommand& cmd) {
+    const auto t0 = Clock::now();
+    try {
+      if (!config_error_.empty()) throw StepFailure(config_error_);
+      switch (cmd.action) {
+        case Action::Initialize:
+          initialize(cmd);
+          break;
+        case Action::Advance:
+          advance(cmd);
+          break;
+        case Action::Checkpoint:
+          server_->checkpoint({});
+          break;
+        case Action::Restore:
+          server_->restore({});
+          break;
+        default:
+          throw NotSupported(fmt::format("{} is not supported by this build", protocol::toString(cmd.action)));
+      }
+      report(cmd, Status::Ok, "", seconds(Clock::now() - t0));
+    } catch (const Stop&) {
+      throw;
+    } catch (const NotSupported& e) {
+      report(cmd, Status::NotSupported, e.what(), seconds(Clock::now() - t0));
+    } catch (const std::exception& e) {
+      spdlog::error("{}: {} step {} failed: {}", name(), protocol::toString(cmd.action), cmd.tag.step, e.what());
+      report(cmd, Status::Failed, e.what(), seconds(Clock::now() - t0));
+    }
+  }
+
+  static double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+  bool isStructure() const { return kinematics_writer_.has_value(); }
+
+  void initialize(const protocol::StepCommand& cmd) {
+    if (isStructure()) {
+      awaitMatched(*kinematics_writer_, count(casefile::AERO));
+    } else {
+      awaitMatched(*loads_writer_, 1);
+    }
+    awaitMatched(signal_writer_, 1 + count(casefile::CONTROL));
+    StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}} : gatherInputs(0, cmd.time);
+    StepOutputs out;
+    server_->initialize(in, out);
+    publishOutputs(cmd, 0, cmd.time, out);
+  }
+
+  void advance(const protocol::StepCommand& cmd) {
+    const int32_t n = cmd.tag.step;
+    // Serial: aero sees the structure's new state; parallel: both work from level n at once.
+    const int32_t level = (!isStructure() && cmd.scheme == protocol::Scheme::Serial) ? n + 1 : n;
+    const double level_time = level == n ? cmd.time : cmd.time + cmd.dt;
+    const StepInputs in = gatherInputs(level, level_time);
+    StepOutputs out;
+    server_->advance(StepContext{cmd.tag, cmd.time, cmd.dt, cmd.scheme}, in, out);
+    publishOutputs(cmd, n + 1, cmd.time + cmd.dt, out);
+  }
+
+  // Structure: coupled loads of its surfaces; aero: kinematics of the surfaces it loads.
+  StepInputs gatherInputs(int32_t level, double time) {
+    StepInputs in{level, time, {}};
+    const protocol::TagKey want{epoch_, level, 0};
+    const auto& surfaces = entry_->surfaces();
+    const bool ok = waiter_.waitUntil(
+        [&] {
+          checkStop();
+          if (finishRequested()) throw Stop{0, "FINISH arrived while waiting for inputs; stopping"};
+          return std::all_of(surfaces.begin(), surfaces.end(), [&](const std::string& s) { return inputs_.has(s, want); });
+        },
+        kForever);
+    (void)ok;
+    for (const auto& s : surfaces) {
+      auto data = *inputs_.take(s, want);
+      const std::size_t stride = isStructure() ? protocol::loads::kStride : protocol::kinematics::kStride;
+      checkNodeData("input", s, data, stride, level);
+      in.surfaces.emplace(s, std::move(data));
+    }
+    inputs_.consumedBefore(level);
+    return in;
+  }
+
+  bool finishRequested() const {
+    return std::any_of(commands_.begin(), commands_.end(), [](const auto& c) { return c.action == Action::Finish; });
+  }
+
+  void checkNodeData(const char* what, const std::string& surface, const std::vector<double>& data, std::size_t stride,
+                     int32_t level) const {
+    const auto it = station_counts_.find(surface);
+    const std::size_t expected = (it == station_counts_.end() ? 0 : it->second) * stride;
+    if (data.size() != expected)
+      throw StepFailure(fmt::format("{} of surface '{}' at step {} has {} values; the case has {} stations x {} = {}",
+                                    what, surface, level, data.size(), expected / stride, stride, expected));
+    for (std::size_t i = 0; i < data.size(); ++i)
+      if (!std::isfinite(data[i]))
+        throw StepFailure(fmt::format("{} of surface '{}' at step {}: station {} value {} is {}", what, surface, level,
+                                      i / stride, i % stride, data[i]));
+  }
+
+  void publishOutputs(const protocol::StepCommand& cmd, int32_t level, double time, const StepOutputs& out) {
+    const protocol::Tag tag{epoch_, level, 0, cmd.tag.seq};
+    const std::size_t stride = isStructure() ? protocol::kinematics::kStride : protocol::loads::kStride;
+    for (const auto& s : entry_->surfaces()) {
+      const auto it = out.surfaces.find(s);
+      if (it == out.surfaces.end())
+        throw StepFailure(fmt::format("model {} produced no data for surface '{}'", server_->model(), s));
+      checkNodeData("output", s, it->second, stride, level);
+    }
+    if (out.sensors.size() != channels_.size())
+      throw StepFailure(fmt::format("model {} produced {} sensor values for {} channels", server_->model(),
+                                    out.sensors.size(), channels_.size()));
+    for (std::size_t i = 0; i < out.sensors.size(); ++i)
+      if (!std::isfinite(out.sensors[i]))
+        throw StepFailure(fmt::format("sensor '{}' at step {} is {}", channels_[i].name, level, out.sensors[i]));
+    for (const auto& s : entry_->surfaces()) {
+      protocol::SurfaceSample sample{s, name(), tag, time, out.surfaces.at(s)};
+      if (isStructure())
+        protocol::publishKinematics(*kinematics_writer_, sample);
+      else
+        protocol::publishLoads(*loads_writer_, sample);
+    }
+    protocol::publish(signal_writer_, protocol::SignalSample{name(), protocol::ChannelKind::Sensor, tag, time, out.sensors});
+  }
+
+  void report(const protocol::StepCommand& cmd, Status status, const std::string& message, double wall) {
+    if (!report_matched_) {
+      // The orchestrator matched our reader before it sent a command, but our report writer may
+      // not have matched its reader yet (discovery is per endpoint).
+      waiter_.waitUntil([this] { return report_writer_.matchedReaders() >= 1; }, Clock::now() + 10s, 5ms);
+      report_matched_ = true;
+    }
+    protocol::publish(report_writer_, protocol::StepReport{name(), cmd.tag, cmd.action, status, {}, wall, message});
+  }
+
+  // A reliable writer delivers what it wrote before its participant is deleted only if the reader
+  // acknowledged it: wait for that, bounded, so FINISH reports are not lost on exit.
+  void flushReports() { (void)dds_wait_for_acks(report_writer_.handle(), DDS_SECS(2)); }
+
+  const ServeOptions& options_;
+  const ServerFactory& factory_;
+  SignalWatcher& signals_;
+  transport::DomainParticipant participant_;
+  protocol::Topics topics_;
+  transport::GuardCondition wake_;
+  Waiter waiter_;
+  transport::Writer<swashplate_Participant> announce_;
+  transport::Reader<swashplate_Participant> peers_;
+  transport::Reader<swashplate_RunConfig> config_reader_;
+  transport::Reader<swashplate_StepCommand> command_reader_;
+  transport::Writer<swashplate_StepReport> report_writer_;
+  transport::Writer<swashplate_ChannelDirectory> directory_writer_;
+  transport::Writer<swashplate_Signals> signal_writer_;
+  std::optional<transport::Writer<swashplate_SurfaceKinematics>> kinematics_writer_;
+  std::optional<transport::Reader<swashplate_SurfaceLoads>> coupled_reader_;
+  std::optional<transport::Reader<swashplate_SurfaceKinematics>> kinematics_reader_;
+  std::optional<transport::Writer<swashplate_SurfaceLoads>> loads_writer_;
+
+  std::optional<protocol::RunConfig> config_;
+  std::deque<protocol::StepCommand> commands_;
+  protocol::TaggedInbox<std::vector<double>> inputs_;
+  std::map<std::string, std::string> peer_roles_;
+  bool orchestrator_lost_ = false;
+  bool finishing_ = false;
+  bool report_matched_ = false;
+  uint32_t epoch_ = 1;
+  casefile::Case case_;
+  const casefile::Participant* entry_ = nullptr;
+  std::unique_ptr<Server> server_;
+  std::vector<protocol::Channel> channels_;
+  std::map<std::string, std::size_t> station_counts_;
+  std::string config_error_;
+};
+
+}  // namespace
+
+int serve(const ServeOptions& options, const ServerFactory& factory, SignalWatcher& signals) {
+  Runtime runtime(options, factory, signals);
+  return runtime.run();
+}
+
+}  // namespace swashplate::runtime

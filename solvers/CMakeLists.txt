@@ -1,0 +1,2 @@
+# solvers/: pure computation. No DDS, no protobuf.
+add_subdirectory(testphysics)
