@@ -1,2 +1,3 @@
-# solvers/: pure computation. No DDS, no protobuf.
+# solvers/: pure computation. No DDS, no protobuf (DESIGN.md section 2).
 add_subdirectory(testphysics)
+add_subdirectory(aero/strip)

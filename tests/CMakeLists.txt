@@ -1,1 +1,16 @@
-# tests
+# Integration tests start the real `swashplate` binary as separate processes on loopback; each
+# test uses its own DDS domain so tests running at the same time never see each other.
+add_library(swashplate_test_support STATIC support/run_support.cpp)
+target_include_directories(swashplate_test_support PUBLIC ${SWASHPLATE_SOURCE_DIR})
+target_compile_definitions(swashplate_test_support PRIVATE SWASHPLATE_BINARY="$<TARGET_FILE:swashplate>")
+target_link_libraries(swashplate_test_support PUBLIC swashplate_launcher GTest::gtest fmt::fmt PRIVATE swashplate_warnings)
+add_dependencies(swashplate_test_support swashplate)
+
+add_executable(integration_tests integration/oscillator_run_test.cpp integration/run_failures_test.cpp)
+target_link_libraries(integration_tests PRIVATE swashplate_test_support swashplate_testphysics GTest::gtest_main
+  swashplate_warnings)
+
+include(GoogleTest)
+gtest_discover_tests(integration_tests TEST_FILTER "-*Validation*" PROPERTIES LABELS integration TIMEOUT 120)
+add_test(NAME hub_split_oscillator_dds_convergence COMMAND integration_tests --gtest_filter=OscillatorValidation.*)
+set_tests_properties(hub_split_oscillator_dds_convergence PROPERTIES LABELS "validation;integration" TIMEOUT 300)

@@ -93,7 +93,8 @@ int runCase(const std::string& path, const std::string& output, std::optional<ui
     spdlog::error("{}", e.what());
     code = 1;
   }
-  launcher.stopAll(std::chrono::seconds(5));
+  // After FINISH the servers exit by themselves; after a failure they may be stuck, so wait less.
+  launcher.stopAll(code == 0 ? std::chrono::seconds(5) : std::chrono::seconds(2));
   return code;
 }
 
@@ -164,6 +165,7 @@ int main(int argc, char** argv) {
     setenv("SWASHPLATE_DDS_LEASE", fmt::format("{} ms", lease_ms).c_str(), 0);
     try {
       runtime::SignalWatcher signals;
+      signals.exitAfterStop(std::chrono::seconds(2));
       return runtime::serve(serve_options, adapters::makeServer, signals);
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());

@@ -6,7 +6,9 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace swashplate::adapters {
 
@@ -106,9 +108,11 @@ class OscillatorAero final : public runtime::Server {
 };
 
 // Null physics: exchanges the case's node counts with no computation, to measure the hub alone.
+// It can also inject a failure or a hang at a set time level, to test how the hub copes.
 class NullServer final : public runtime::Server {
  public:
-  NullServer(const casefile::Case& c, const casefile::Participant& p, std::size_t stride) {
+  NullServer(const casefile::Case& c, const casefile::Participant& p, std::size_t stride)
+      : fail_at_(p.null_physics().fail_at_step()), hang_at_(p.null_physics().hang_at_step()) {
     for (const auto& name : p.surfaces())
       for (const auto& s : c.surfaces())
         if (s.name() == name) {
@@ -121,9 +125,17 @@ class NullServer final : public runtime::Server {
   std::string model() const override { return "null"; }
   std::vector<protocol::Channel> sensorChannels() const override { return {}; }
   void initialize(const runtime::StepInputs&, runtime::StepOutputs& out) override { out = outputs_; }
-  void advance(const runtime::StepContext&, const runtime::StepInputs&, runtime::StepOutputs& out) override { out = outputs_; }
+  void advance(const runtime::StepContext& ctx, const runtime::StepInputs&, runtime::StepOutputs& out) override {
+    const auto level = static_cast<uint32_t>(ctx.tag.step + 1);
+    if (level == fail_at_) throw std::runtime_error(fmt::format("null physics: failure injected at step {}", level));
+    if (level == hang_at_)
+      for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));  // a hung solver: only SIGKILL ends it
+    out = outputs_;
+  }
 
  private:
+  uint32_t fail_at_ = 0;
+  uint32_t hang_at_ = 0;
   runtime::StepOutputs outputs_;
 };
 

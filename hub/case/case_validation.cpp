@@ -251,9 +251,6 @@ class Checker {
       checkPositive(at + ".k_coupling", "k_coupling", mass.k_coupling(), " N/m");
       if (isNegative(mass.k_wall())) error(at + ".k_wall", "expected k_wall >= 0 N/m, found " + num(mass.k_wall()));
     }
-    if (participant.has_null_physics() && participant.null_physics().nodes_per_surface() == 0) {
-      error(path + ".null_physics.nodes_per_surface", "expected nodes_per_surface >= 1, found 0");
-    }
   }
 
   void checkParticipantSurfaces(const Participant& participant, const std::string& path) {

@@ -37,8 +37,10 @@ class TaggedInbox {
     return v;
   }
 
-  // Raises the epoch: everything older is dropped now and on arrival.
+  // Raises the epoch: everything older is dropped now and on arrival. Step numbers of the new
+  // epoch start over (a restore goes back in time), so the consumed-step floor resets.
   void fence(uint32_t epoch) {
+    if (epoch > epoch_) floor_step_ = std::numeric_limits<int32_t>::min();
     epoch_ = epoch;
     prune();
   }

@@ -276,7 +276,7 @@ class Runtime {
     } else {
       awaitMatched(*loads_writer_, 1);
     }
-    awaitMatched(signal_writer_, 1 + count(casefile::CONTROL));
+    if (!channels_.empty()) awaitMatched(signal_writer_, 1 + count(casefile::CONTROL));
     StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}} : gatherInputs(0, cmd.time);
     StepOutputs out;
     server_->initialize(in, out);
@@ -296,6 +296,8 @@ class Runtime {
 
   // Structure: coupled loads of its surfaces; aero: kinematics of the surfaces it loads.
   StepInputs gatherInputs(int32_t level, double time) {
+    // Parallel step 0 reads kinematics(0) again, which INITIALIZE already consumed.
+    if (last_inputs_ && last_inputs_->level == level) return *last_inputs_;
     StepInputs in{level, time, {}};
     const protocol::TagKey want{epoch_, level, 0};
     const auto& surfaces = entry_->surfaces();
@@ -314,6 +316,7 @@ class Runtime {
       in.surfaces.emplace(s, std::move(data));
     }
     inputs_.consumedBefore(level);
+    last_inputs_ = in;
     return in;
   }
 
@@ -356,7 +359,8 @@ class Runtime {
       else
         protocol::publishLoads(*loads_writer_, sample);
     }
-    protocol::publish(signal_writer_, protocol::SignalSample{name(), protocol::ChannelKind::Sensor, tag, time, out.sensors});
+    if (!channels_.empty())
+      protocol::publish(signal_writer_, protocol::SignalSample{name(), protocol::ChannelKind::Sensor, tag, time, out.sensors});
   }
 
   void report(const protocol::StepCommand& cmd, Status status, const std::string& message, double wall) {
@@ -394,6 +398,7 @@ class Runtime {
 
   std::optional<protocol::RunConfig> config_;
   std::deque<protocol::StepCommand> commands_;
+  std::optional<StepInputs> last_inputs_;
   protocol::TaggedInbox<std::vector<double>> inputs_;
   std::map<std::string, std::string> peer_roles_;
   bool orchestrator_lost_ = false;

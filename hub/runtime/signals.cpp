@@ -55,6 +55,12 @@ void SignalWatcher::loop() {
     } else {
       int expected = 0;
       stop_signal_.compare_exchange_strong(expected, sig);
+      if (const auto ms = exit_grace_ms_.load(); ms > 0) {
+        std::thread([grace = std::chrono::milliseconds(ms), sig] {
+          std::this_thread::sleep_for(grace);
+          _exit(128 + sig);
+        }).detach();
+      }
     }
     std::lock_guard lock(mutex_);
     for (auto& cb : callbacks_) cb(sig);

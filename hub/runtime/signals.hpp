@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -26,6 +27,9 @@ class SignalWatcher {
   void onSignal(std::function<void(int)> callback);
   // Drops every callback: call before what they reference goes away.
   void clearCallbacks();
+  // After a stop signal, end the process with 128 + signal if it has not exited within `grace`:
+  // a server whose solver hangs must still go when its launcher tells it to.
+  void exitAfterStop(std::chrono::milliseconds grace) { exit_grace_ms_.store(grace.count()); }
 
   bool stopRequested() const noexcept { return stop_signal_.load() != 0; }
   int stopSignal() const noexcept { return stop_signal_.load(); }
@@ -36,6 +40,7 @@ class SignalWatcher {
   void loop();
 
   std::atomic<int> stop_signal_{0};
+  std::atomic<std::chrono::milliseconds::rep> exit_grace_ms_{0};
   std::atomic<unsigned> child_events_{0};
   std::mutex mutex_;
   std::vector<std::function<void(int)>> callbacks_;

@@ -99,7 +99,7 @@ TEST(CaseValidation, ValidCaseHasNoDiagnostics) {
 
 TEST(CaseValidation, NullModelsAreValid) {
   std::string text = edited("  model: \"oscillator_mass\"\n", "  model: \"null\"\n");
-  text = edited("  oscillator_mass { mass: 1 k_wall: 1 k_coupling: 2 }\n", "  null_physics { nodes_per_surface: 3 }\n",
+  text = edited("  oscillator_mass { mass: 1 k_wall: 1 k_coupling: 2 }\n", "  null_physics { fail_at_step: 3 }\n",
                 text);
   text = edited("channels: \"structure.x\" ", "", text);
   EXPECT_TRUE(validate(text, true).empty()) << dump(validate(text, true));
@@ -192,7 +192,7 @@ TEST(CaseValidation, UnknownModel) {
 TEST(CaseValidation, ConfigNotMatchingModelIsLeftToTheCatalog) {
   const auto diagnostics =
       validate(edited("  oscillator_mass { mass: 1 k_wall: 1 k_coupling: 2 }\n}\nsurfaces",
-                      "  null_physics { nodes_per_surface: 1 }\n}\nsurfaces"));
+                      "  null_physics { fail_at_step: 1 }\n}\nsurfaces"));
   const Diagnostic* d = findOn(diagnostics, "participants[1].model");
   ASSERT_NE(d, nullptr) << dump(diagnostics);
   EXPECT_EQ(d->line, 13);
@@ -273,14 +273,6 @@ TEST(CaseValidation, OscillatorMassParameters) {
   EXPECT_TRUE(validate(edited("k_wall: 1", "k_wall: 0")).empty());
 }
 
-TEST(CaseValidation, NullPhysicsNeedsNodesEvenAfterDefaults) {
-  std::string text = edited("  model: \"oscillator_mass\"\n  surfaces: \"blade\"\n  oscillator_mass { mass: 1 k_wall: 1 k_coupling: 2 }",
-                            "  model: \"null\"\n  surfaces: \"blade\"\n  null_physics { }");
-  text = edited("channels: \"structure.x\" ", "", text);
-  expectOnly(validate(text, true), "participants[0].null_physics.nodes_per_surface", 8,
-             {"nodes_per_surface >= 1", "found 0"});
-}
-
 TEST(CaseValidation, CollectsEveryProblem) {
   std::string text = edited("dt: 0.01", "dt: 0");
   text = edited("chord: 0.1", "chord: 0", text);
@@ -311,7 +303,6 @@ TEST(CaseDefaults, FillsDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(value.coupling().liveliness_lease(), 4.0);
   EXPECT_EQ(value.participants(0).launch(), casefile::LOCAL);
   EXPECT_EQ(value.participants(0).oscillator_mass().substeps(), 1U);
-  EXPECT_EQ(value.participants(1).null_physics().nodes_per_surface(), 0U);  // no default: an error
   EXPECT_DOUBLE_EQ(value.flight().density(), 1.225);
   EXPECT_DOUBLE_EQ(value.flight().speed_of_sound(), 340.3);
   EXPECT_DOUBLE_EQ(value.flight().viscosity(), 1.81e-5);

@@ -1,0 +1,180 @@
+// The DDS layer alone, in one process: typed write/take, QoS behaviour the protocol relies on,
+// typed errors, and clean teardown (this binary also runs under valgrind: hub_transport_leaks).
+#include "hub/protocol/codec.hpp"
+#include "hub/protocol/inbox.hpp"
+#include "hub/transport/waitset.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+namespace swashplate::transport {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr uint32_t kDomain = 61;
+
+template <class W>
+void awaitMatch(const W& writer, uint32_t n) {
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (writer.matchedReaders() < n && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  ASSERT_GE(writer.matchedReaders(), n);
+}
+
+TEST(Transport, KeepAllDeliversEveryStepInOrder) {
+  DomainParticipant p(kDomain, "loopback");
+  protocol::Topics topics(p);
+  Writer<swashplate_SurfaceKinematics> w(p, topics.kinematics, QosProfile::StepData);
+  Reader<swashplate_SurfaceKinematics> r(p, topics.kinematics, QosProfile::StepData);
+  awaitMatch(w, 1);
+  constexpr int kSteps = 200;  // more than any default KEEP_LAST depth: nothing may be lost
+  for (int n = 0; n < kSteps; ++n) {
+    protocol::SurfaceSample s{"blade", "", protocol::Tag{1, n, 0, static_cast<uint64_t>(n)}, 0.001 * n,
+                              std::vector<double>(19 * 10, static_cast<double>(n))};
+    protocol::publishKinematics(w, s);
+  }
+  WaitSet ws(p);
+  ws.attach(r.condition(), 1);
+  std::vector<int> steps;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (steps.size() < kSteps && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(100ms);
+    r.take([&](const swashplate_SurfaceKinematics& k, const dds_sample_info_t&) {
+      auto s = protocol::decode(k);
+      EXPECT_EQ(s.surface, "blade");
+      EXPECT_EQ(s.data.size(), 190u);
+      EXPECT_EQ(s.data[7], static_cast<double>(s.tag.step));
+      steps.push_back(s.tag.step);
+    });
+  }
+  ASSERT_EQ(steps.size(), static_cast<std::size_t>(kSteps));
+  for (int n = 0; n < kSteps; ++n) EXPECT_EQ(steps[static_cast<std::size_t>(n)], n);
+}
+
+TEST(Transport, LatchedConfigReachesALateReader) {
+  DomainParticipant p(kDomain, "loopback");
+  protocol::Topics topics(p);
+  Writer<swashplate_RunConfig> w(p, topics.run_config, QosProfile::Latched);
+  const std::string payload("\x00\x01\x02 binary", 10);
+  protocol::publish(w, protocol::RunConfig{"run", 3, "hash", "schema", payload});
+  Reader<swashplate_RunConfig> late(p, topics.run_config, QosProfile::Latched);  // created after the write
+  WaitSet ws(p);
+  ws.attach(late.condition(), 1);
+  std::optional<protocol::RunConfig> got;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!got && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(100ms);
+    late.take([&](const swashplate_RunConfig& c, const dds_sample_info_t&) { got = protocol::decode(c); });
+  }
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->epoch, 3u);
+  EXPECT_EQ(got->case_pb, payload);
+}
+
+TEST(Transport, LostWriterIsSeenAsAnInstanceStateChange) {
+  DomainParticipant p(kDomain, "loopback");
+  protocol::Topics topics(p);
+  Reader<swashplate_Participant> r(p, topics.participant, QosProfile::Announcement);
+  bool alive_seen = false, gone_seen = false;
+  {
+    Writer<swashplate_Participant> w(p, topics.participant, QosProfile::Announcement);
+    protocol::publish(w, protocol::Announcement{"aero", "aero", "null", "host", 1, "v", "h"});
+    WaitSet ws(p);
+    ws.attach(r.condition(), 1);
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!alive_seen && std::chrono::steady_clock::now() < deadline) {
+      ws.wait(100ms);
+      r.take([&](const swashplate_Participant& a, const dds_sample_info_t&) { alive_seen = std::string(a.name) == "aero"; });
+    }
+  }  // the writer goes: its instance is disposed/unregistered
+  WaitSet ws(p);
+  ws.attach(r.condition(), 1);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!gone_seen && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(100ms);
+    r.take([](const swashplate_Participant&, const dds_sample_info_t&) {},
+           [&](const swashplate_Participant& a, const dds_sample_info_t& info) {
+             gone_seen = std::string(a.name) == "aero" && info.instance_state != DDS_IST_ALIVE;
+           });
+  }
+  EXPECT_TRUE(alive_seen);
+  EXPECT_TRUE(gone_seen);
+}
+
+TEST(Transport, ErrorsAreTypedAndNameTheOperation) {
+  try {
+    check(DDS_RETCODE_TIMEOUT, "wait for the moon");
+    FAIL();
+  } catch (const DdsTimeout& e) {
+    EXPECT_EQ(e.code(), DDS_RETCODE_TIMEOUT);
+    EXPECT_NE(std::string(e.what()).find("wait for the moon"), std::string::npos);
+  }
+  EXPECT_THROW(check(DDS_RETCODE_BAD_PARAMETER, "x"), DdsBadParameter);
+  EXPECT_THROW(check(DDS_RETCODE_ERROR, "x"), DdsError);
+  EXPECT_EQ(check(5, "positive values pass through"), 5);
+  // A real failing call: a writer on a deleted (invalid) entity.
+  DomainParticipant p(kDomain, "loopback");
+  EXPECT_THROW(check(dds_write(123456789, nullptr), "write to nowhere"), DdsError);
+}
+
+TEST(Transport, UnknownProfileIsAClearError) {
+  try {
+    (void)profileXml("/no/such/profile.xml");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/profile.xml"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("'loopback' or 'lan'"), std::string::npos);
+  }
+}
+
+TEST(Transport, GuardConditionWakesAWaitSet) {
+  DomainParticipant p(kDomain, "loopback");
+  GuardCondition g(p);
+  WaitSet ws(p);
+  ws.attach(g.handle(), 7);
+  std::thread t([&] {
+    std::this_thread::sleep_for(20ms);
+    g.trigger();
+  });
+  const auto woke = ws.wait(5s);
+  t.join();
+  ASSERT_EQ(woke.size(), 1u);
+  EXPECT_EQ(woke[0], 7);
+  EXPECT_TRUE(ws.wait(10ms).size() == 1) << "a guard stays triggered until cleared";
+  g.clear();
+  EXPECT_TRUE(ws.wait(10ms).empty());
+}
+
+}  // namespace
+}  // namespace swashplate::transport
+
+namespace swashplate::protocol {
+namespace {
+
+TEST(TaggedInbox, ExactTagOnlyAndStaleDropped) {
+  TaggedInbox<int> inbox;
+  inbox.fence(2);
+  inbox.put("a", Tag{1, 5, 0, 9}, 1);  // older epoch: fenced off
+  EXPECT_EQ(inbox.size(), 0u);
+  EXPECT_EQ(inbox.dropped(), 1u);
+  inbox.put("a", Tag{2, 5, 0, 9}, 5);
+  inbox.put("a", Tag{2, 6, 0, 10}, 6);
+  inbox.put("b", Tag{2, 5, 1, 11}, 51);
+  EXPECT_FALSE(inbox.take("a", TagKey{2, 5, 1}));  // iteration must match too
+  EXPECT_EQ(*inbox.take("b", TagKey{2, 5, 1}), 51);
+  EXPECT_EQ(*inbox.take("a", TagKey{2, 6, 0}), 6);  // not "the latest": the exact one asked for
+  inbox.consumedBefore(6);
+  EXPECT_FALSE(inbox.has("a", TagKey{2, 5, 0}));  // pruned
+  inbox.put("a", Tag{2, 4, 0, 12}, 4);            // late arrival of a consumed step: dropped
+  EXPECT_EQ(inbox.size(), 0u);
+  inbox.fence(3);  // a restore raised the epoch: step numbers start over in the new epoch
+  inbox.put("a", Tag{3, 0, 0, 13}, 30);
+  const auto restored = inbox.take("a", TagKey{3, 0, 0});
+  ASSERT_TRUE(restored.has_value());
+  EXPECT_EQ(*restored, 30);
+}
+
+}  // namespace
+}  // namespace swashplate::protocol

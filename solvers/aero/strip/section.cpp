@@ -1,0 +1,125 @@
+#include "solvers/aero/strip/section.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace swashplate::strip {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// Below this section-plane speed (m/s) the flow direction is undefined; circulatory loads vanish.
+constexpr double kMinSpeed = 1e-9;
+
+// exact (1 - exp(-x)) / x, well conditioned as x -> 0
+double phiOne(double x) { return x < 1e-12 ? 1.0 - 0.5 * x : -std::expm1(-x) / x; }
+
+}  // namespace
+
+SectionFlow computeSectionFlow(const StationGeometry& geometry, const StationKinematics& kinematics,
+                               const Eigen::Vector3d& air_velocity, const Atmosphere& atmosphere) {
+  SectionFlow flow;
+  const Eigen::Matrix3d station = kinematics.orientation.normalized().toRotationMatrix();
+  const Eigen::Matrix3d chord = station * Eigen::AngleAxisd(geometry.twist, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Vector3d e1 = chord.col(0);
+  const Eigen::Vector3d e2 = chord.col(1);  // toward the leading edge
+  const Eigen::Vector3d e3 = chord.col(2);  // chord normal
+  const Eigen::Vector3d u = air_velocity - kinematics.velocity;
+
+  flow.span_axis = e1;
+  flow.chord_normal = e3;
+  flow.u_tangential = -u.dot(e2);
+  flow.u_normal = u.dot(e3);
+  flow.u_radial = u.dot(e1);
+  flow.speed = std::hypot(flow.u_tangential, flow.u_normal);
+  flow.alpha = std::atan2(flow.u_normal, flow.u_tangential);
+  flow.pitch_rate = kinematics.angular_velocity.dot(e1);
+  // d(omega.e1)/dt = omega_dot.e1 + omega.(omega x e1) = omega_dot.e1
+  flow.pitch_acceleration = kinematics.angular_acceleration.dot(e1);
+  const double b = 0.5 * geometry.chord;
+  // Pitching nose up at q moves the 3/4-chord point (b aft of the reference) down at b q: upwash.
+  flow.alpha_34 = std::atan2(flow.u_normal + b * flow.pitch_rate, flow.u_tangential);
+  // d(u.e3')/dt with u_dot = -a_ref (air acceleration neglected) and de3'/dt = omega x e3'
+  const double dun = -kinematics.acceleration.dot(e3) + u.dot(kinematics.angular_velocity.cross(e3));
+  flow.upwash_rate_mid = dun + 0.5 * b * flow.pitch_acceleration;
+  flow.flow_direction = flow.speed > kMinSpeed
+                            ? Eigen::Vector3d((u - flow.u_radial * e1) / flow.speed)
+                            : Eigen::Vector3d(-e2);
+  flow.mach = flow.speed / atmosphere.speed_of_sound;
+  flow.reynolds = atmosphere.density * flow.speed * geometry.chord / atmosphere.viscosity;
+  return flow;
+}
+
+WagnerState advanceWagner(const WagnerState& state, double alpha_34, double ds) {
+  WagnerState next = state;
+  next.alpha_prev = alpha_34;
+  next.initialized = true;
+  if (!state.initialized) {
+    next.x1 = 0.0;
+    next.x2 = 0.0;
+    return next;
+  }
+  const double dalpha = std::remainder(alpha_34 - state.alpha_prev, 2.0 * kPi);
+  const double s = std::max(ds, 0.0);
+  // dx/ds = -b x + A r with r = dalpha/ds constant over the step:
+  // x(s) = x0 exp(-b s) + A dalpha (1 - exp(-b s)) / (b s)
+  next.x1 = state.x1 * std::exp(-kWagnerB1 * s) + kWagnerA1 * dalpha * phiOne(kWagnerB1 * s);
+  next.x2 = state.x2 * std::exp(-kWagnerB2 * s) + kWagnerA2 * dalpha * phiOne(kWagnerB2 * s);
+  return next;
+}
+
+SectionResult evaluateSection(const StationGeometry& geometry, const StationKinematics& kinematics,
+                              const Eigen::Vector3d& air_velocity, const Atmosphere& atmosphere,
+                              const SectionOptions& options, const SectionState& previous, double dt) {
+  if (geometry.airfoil == nullptr) throw std::invalid_argument("evaluateSection: station has no airfoil table");
+  if (!(geometry.chord > 0.0)) throw std::invalid_argument("evaluateSection: chord must be > 0");
+  SectionResult result;
+  result.flow = computeSectionFlow(geometry, kinematics, air_velocity, atmosphere);
+  const SectionFlow& flow = result.flow;
+  SectionLoads& loads = result.loads;
+  result.state = previous;
+
+  const double b = 0.5 * geometry.chord;
+  double alpha_e = flow.alpha_34;
+  if (options.unsteady == UnsteadyModel::kWagner) {
+    WagnerState start = previous.wagner;
+    if (dt <= 0.0) start.initialized = false;  // no elapsed time: restart from steady flow
+    result.state.wagner = advanceWagner(start, flow.alpha_34, flow.speed * dt / b);
+    alpha_e = flow.alpha_34 - result.state.wagner.x1 - result.state.wagner.x2;
+  } else {
+    result.state.wagner = WagnerState{0.0, 0.0, flow.alpha_34, true};
+  }
+  loads.alpha_effective = alpha_e;
+  loads.coefficients = geometry.airfoil->evaluate(alpha_e, flow.mach);
+  if (options.dynamic_stall != nullptr) {
+    loads.coefficients = options.dynamic_stall->correct(flow, loads.coefficients, alpha_e, dt, result.state.stall);
+  }
+
+  const double q = 0.5 * atmosphere.density * flow.speed * flow.speed;
+  loads.lift_circulatory = q * geometry.chord * loads.coefficients.cl;
+  loads.drag = q * geometry.chord * loads.coefficients.cd;
+  const double moment_circulatory = q * geometry.chord * geometry.chord * loads.coefficients.cm;
+
+  if (options.non_circulatory) {
+    const double f = options.compressibility_factor ? std::max(0.0, 1.0 - flow.mach * flow.mach) : 1.0;
+    const double rho = atmosphere.density;
+    const double apparent = kPi * rho * b * b * flow.upwash_rate_mid;
+    loads.lift_noncirculatory = f * apparent;
+    loads.moment_noncirculatory =
+        f * (-0.5 * b * apparent -
+             kPi * rho * b * b * b * (0.5 * flow.u_tangential * flow.pitch_rate + b * flow.pitch_acceleration / 8.0));
+  }
+  loads.moment = moment_circulatory + loads.moment_noncirculatory;
+
+  // lift direction: flow x e1 is normal to the flow, "up" for flow from the leading edge
+  const Eigen::Vector3d lift_direction = flow.flow_direction.cross(flow.span_axis);
+  const double width = geometry.width();
+  loads.force = width * (loads.lift_circulatory * lift_direction + loads.drag * flow.flow_direction +
+                         loads.lift_noncirculatory * flow.chord_normal);
+  loads.torque = width * loads.moment * flow.span_axis;
+  return result;
+}
+
+}  // namespace swashplate::strip

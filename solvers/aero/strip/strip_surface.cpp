@@ -1,0 +1,44 @@
+#include "solvers/aero/strip/strip_surface.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace swashplate::strip {
+
+StripSurface::StripSurface(std::vector<StationGeometry> stations, Atmosphere atmosphere, SectionOptions options)
+    : stations_(std::move(stations)), atmosphere_(atmosphere), options_(options), states_(stations_.size()) {
+  for (const auto& s : stations_) {
+    if (!(s.span_end > s.span_start)) throw std::invalid_argument("StripSurface: span_end must exceed span_start");
+    if (!(s.chord > 0.0)) throw std::invalid_argument("StripSurface: chord must be > 0");
+    if (s.airfoil == nullptr) throw std::invalid_argument("StripSurface: station without airfoil table");
+  }
+}
+
+const std::vector<SectionResult>& StripSurface::step(std::span<const StationKinematics> kinematics,
+                                                     const Eigen::Vector3d& free_stream,
+                                                     const InducedVelocityField* induced, double dt) {
+  if (kinematics.size() != stations_.size()) throw std::invalid_argument("StripSurface::step: one kinematics per station");
+  results_.resize(stations_.size());
+  for (std::size_t i = 0; i < stations_.size(); ++i) {
+    Eigen::Vector3d air = free_stream;
+    if (induced != nullptr) air += induced->velocityAt(kinematics[i].position);
+    results_[i] = evaluateSection(stations_[i], kinematics[i], air, atmosphere_, options_, states_[i], dt);
+    states_[i] = results_[i].state;
+  }
+  return results_;
+}
+
+std::vector<NodeLoad> StripSurface::loads() const {
+  std::vector<NodeLoad> out(results_.size());
+  for (std::size_t i = 0; i < results_.size(); ++i) out[i] = {results_[i].loads.force, results_[i].loads.torque};
+  return out;
+}
+
+StripSurfaceState StripSurface::saveState() const { return {states_}; }
+
+void StripSurface::restoreState(const StripSurfaceState& state) {
+  if (state.sections.size() != states_.size()) throw std::invalid_argument("StripSurface::restoreState: station count");
+  states_ = state.sections;
+}
+
+}  // namespace swashplate::strip

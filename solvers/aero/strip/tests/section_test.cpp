@@ -1,0 +1,153 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "solvers/aero/strip/section.hpp"
+#include "solvers/aero/strip/strip_surface.hpp"
+
+namespace swashplate::strip {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+const AirfoilTable& linearTable() {
+  static const AirfoilTable table = makeLinearTable(2.0 * kPi, 0.01);
+  return table;
+}
+
+StationGeometry station(double chord = 0.5, double width = 0.2, double twist = 0.0) {
+  return {1.0, 1.0 + width, chord, twist, &linearTable()};
+}
+
+// Station frame = inertial frame: e1 = x, e2 = y (leading edge), e3 = z.
+TEST(SectionFlow, AngleOfAttackSignsAndDirections) {
+  const StationKinematics k;
+  const Eigen::Vector3d air(0.0, -50.0, 50.0 * std::tan(4.0 * kDeg));  // from the LE, rising
+  const SectionFlow f = computeSectionFlow(station(), k, air, Atmosphere{});
+  EXPECT_NEAR(f.alpha, 4.0 * kDeg, 1e-14);
+  EXPECT_NEAR(f.speed, std::hypot(50.0, 50.0 * std::tan(4.0 * kDeg)), 1e-12);
+  const SectionResult r = evaluateSection(station(), k, air, Atmosphere{}, SectionOptions{}, SectionState{}, 0.0);
+  // Lift normal to the flow and "up", drag along the flow (aft, so -y, and slightly up).
+  const Eigen::Vector3d lift_dir = f.flow_direction.cross(f.span_axis);
+  EXPECT_GT(lift_dir.z(), 0.99);
+  EXPECT_NEAR(lift_dir.dot(f.flow_direction), 0.0, 1e-15);
+  EXPECT_GT(r.loads.force.z(), 0.0);
+  EXPECT_NEAR(r.loads.force.x(), 0.0, 1e-12);
+}
+
+TEST(SectionFlow, TwistAndPitchAddNoseUp) {
+  const Eigen::Vector3d air(0.0, -50.0, 0.0);
+  StationKinematics k;
+  k.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(3.0 * kDeg, Eigen::Vector3d::UnitX()));
+  const SectionFlow f = computeSectionFlow(station(0.5, 0.2, 2.0 * kDeg), k, air, Atmosphere{});
+  EXPECT_NEAR(f.alpha, 5.0 * kDeg, 1e-14);
+  // Nose-up pitch rate q adds b q of upwash at the 3/4 chord.
+  k.angular_velocity = Eigen::Vector3d(0.4, 0.0, 0.0);
+  const SectionFlow g = computeSectionFlow(station(0.5, 0.2, 2.0 * kDeg), k, air, Atmosphere{});
+  EXPECT_NEAR(std::tan(g.alpha_34) - std::tan(g.alpha), 0.25 * 0.4 / (50.0 * std::cos(5.0 * kDeg)), 1e-12);
+}
+
+TEST(SectionLoadsTest, ApparentMassOfPlungeAccelerationInStillAir) {
+  StationKinematics k;
+  k.acceleration = Eigen::Vector3d(0.0, 0.0, 3.0);  // accelerating up
+  const Atmosphere atm;
+  const SectionResult r = evaluateSection(station(), k, Eigen::Vector3d::Zero(), atm, SectionOptions{}, SectionState{}, 0.0);
+  const double b = 0.25;
+  // L_nc = pi rho b^2 dw/dt with dw/dt = -3 (the air moves down relative to the section).
+  EXPECT_NEAR(r.loads.lift_noncirculatory, -kPi * atm.density * b * b * 3.0, 1e-12);
+  EXPECT_NEAR(r.loads.force.z(), -0.2 * kPi * atm.density * b * b * 3.0, 1e-12);
+  // acting at mid-chord, b/2 aft of the quarter chord: nose-down moment for a down load is + here.
+  EXPECT_NEAR(r.loads.moment, -0.5 * b * r.loads.lift_noncirculatory, 1e-12);
+}
+
+TEST(SectionLoadsTest, CompressibilityFactorOnNonCirculatoryOnly) {
+  StationKinematics k;
+  k.acceleration = Eigen::Vector3d(0.0, 0.0, 3.0);
+  const Eigen::Vector3d air(0.0, -170.15, 0.0);  // M = 0.5
+  const SectionResult with = evaluateSection(station(), k, air, Atmosphere{}, SectionOptions{}, SectionState{}, 0.0);
+  SectionOptions off;
+  off.compressibility_factor = false;
+  const SectionResult without = evaluateSection(station(), k, air, Atmosphere{}, off, SectionState{}, 0.0);
+  EXPECT_NEAR(with.flow.mach, 0.5, 1e-12);
+  EXPECT_NEAR(with.loads.lift_noncirculatory, 0.75 * without.loads.lift_noncirculatory, 1e-12);
+  EXPECT_DOUBLE_EQ(with.loads.lift_circulatory, without.loads.lift_circulatory);
+}
+
+TEST(WagnerStates, ExactForPiecewiseLinearInput) {
+  // A ramp integrated in one step or in four equal steps gives the same states (exactness).
+  WagnerState s0;
+  s0 = advanceWagner(s0, 0.0, 0.0);
+  const WagnerState one = advanceWagner(s0, 0.1, 2.0);
+  WagnerState four = s0;
+  for (int i = 1; i <= 4; ++i) four = advanceWagner(four, 0.025 * i, 0.5);
+  EXPECT_NEAR(one.x1, four.x1, 1e-15);
+  EXPECT_NEAR(one.x2, four.x2, 1e-15);
+  // Closed form of a ramp alpha = r s: x_i = A_i r (1 - exp(-b_i s)) / b_i.
+  EXPECT_NEAR(one.x1, kWagnerA1 * 0.05 * (1.0 - std::exp(-kWagnerB1 * 2.0)) / kWagnerB1, 1e-15);
+}
+
+TEST(WagnerStates, ReverseFlowCrossingIsNotAHugeStep) {
+  WagnerState s = advanceWagner(WagnerState{}, 179.0 * kDeg, 0.0);
+  s = advanceWagner(s, -179.0 * kDeg, 1e-9);
+  EXPECT_NEAR(s.x1 + s.x2, (kWagnerA1 + kWagnerA2) * 2.0 * kDeg, 1e-9);
+}
+
+std::vector<StationKinematics> oscillating(double t) {
+  std::vector<StationKinematics> ks(3);
+  for (int i = 0; i < 3; ++i) {
+    const double a = 0.05 * std::sin(3.0 * t + i);
+    ks[i].position = Eigen::Vector3d(1.0 + i, 0.0, 0.01 * std::sin(2.0 * t));
+    ks[i].orientation = Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()));
+    ks[i].angular_velocity = Eigen::Vector3d(0.15 * std::cos(3.0 * t + i), 0.0, 0.0);
+    ks[i].angular_acceleration = Eigen::Vector3d(-0.45 * std::sin(3.0 * t + i), 0.0, 0.0);
+    ks[i].velocity = Eigen::Vector3d(0.0, 0.0, 0.02 * std::cos(2.0 * t));
+    ks[i].acceleration = Eigen::Vector3d(0.0, 0.0, -0.04 * std::sin(2.0 * t));
+  }
+  return ks;
+}
+
+TEST(StripSurfaceTest, SaveRestoreIsBitForBit) {
+  std::vector<StationGeometry> st = {station(0.5, 1.0), station(0.4, 1.0), station(0.3, 1.0)};
+  SectionOptions opt;
+  opt.unsteady = UnsteadyModel::kWagner;
+  StripSurface surface(st, Atmosphere{}, opt);
+  const Eigen::Vector3d wind(0.0, -40.0, 0.0);
+  const double dt = 0.002;
+  surface.step(oscillating(0.0), wind, nullptr, 0.0);
+  for (int n = 1; n <= 50; ++n) surface.step(oscillating(n * dt), wind, nullptr, dt);
+  const StripSurfaceState saved = surface.saveState();
+  std::vector<NodeLoad> first;
+  for (int n = 51; n <= 100; ++n) {
+    surface.step(oscillating(n * dt), wind, nullptr, dt);
+    const auto l = surface.loads();
+    first.insert(first.end(), l.begin(), l.end());
+  }
+  surface.restoreState(saved);
+  std::size_t idx = 0;
+  for (int n = 51; n <= 100; ++n) {
+    surface.step(oscillating(n * dt), wind, nullptr, dt);
+    for (const NodeLoad& l : surface.loads()) {
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(l.force(c), first[idx].force(c));   // exact equality: bit for bit
+        ASSERT_EQ(l.moment(c), first[idx].moment(c));
+      }
+      ++idx;
+    }
+  }
+  // ... and the unsteady state really matters (quasi-steady would differ).
+  EXPECT_NE(saved.sections[0].wagner.x1, 0.0);
+}
+
+TEST(StripSurfaceTest, LoadScalesWithStripWidth) {
+  const Eigen::Vector3d air(0.0, -50.0, 2.0);
+  const StationKinematics k;
+  const auto a = evaluateSection(station(0.5, 0.1), k, air, Atmosphere{}, SectionOptions{}, SectionState{}, 0.0);
+  const auto b = evaluateSection(station(0.5, 0.3), k, air, Atmosphere{}, SectionOptions{}, SectionState{}, 0.0);
+  EXPECT_NEAR(b.loads.force.z(), 3.0 * a.loads.force.z(), 1e-10);
+}
+
+}  // namespace
+}  // namespace swashplate::strip
