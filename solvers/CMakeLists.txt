@@ -1,3 +1,4 @@
 # solvers/: pure computation. No DDS, no protobuf (DESIGN.md section 2).
 add_subdirectory(testphysics)
 add_subdirectory(aero/strip)
+add_subdirectory(control)
