@@ -9,6 +9,10 @@
         <NetworkInterface name="lo"/>
       </Interfaces>
       <AllowMulticast>false</AllowMulticast>
+      <!-- Loopback carries 64 kB datagrams: bigger messages and fragments cut the per-sample cost
+           of kinematics (19 doubles per station) several-fold against the 1344 B default. -->
+      <MaxMessageSize>65000B</MaxMessageSize>
+      <FragmentSize>60000B</FragmentSize>
     </General>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>

@@ -4,6 +4,7 @@
 #include "hub/orchestrator/run_outputs.hpp"
 #include "hub/protocol/codec.hpp"
 #include "hub/protocol/inbox.hpp"
+#include "hub/runtime/trace.hpp"
 #include "hub/runtime/waiter.hpp"
 #include "swashplate/schema_hash.hpp"
 
@@ -102,12 +103,14 @@ class Orchestrator {
     waiter_.watch(report_reader_.condition(), [this] {
       report_reader_.take([this](const swashplate_StepReport& r, const dds_sample_info_t&) {
         auto report = protocol::decode(r);
+        runtime::trace(kName, ("report:" + report.participant).c_str(), report.tag.step);
         if (report.tag.seq == seq_ && report.tag.epoch == epoch_) reports_[report.participant] = std::move(report);
       });
     });
     waiter_.watch(loads_reader_.condition(), [this] {
       loads_reader_.take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
         auto sample = protocol::decode(l);
+        runtime::trace(kName, "loads", sample.tag.step);
         const std::string key = sample.surface + "|" + sample.producer;  // before the sample is moved
         const protocol::Tag tag = sample.tag;
         loads_.put(key, tag, std::move(sample));
@@ -146,6 +149,7 @@ class Orchestrator {
       const int64_t steps = stepCount();
       run_start_ = Clock::now();
       for (int64_t n = 0; n < steps; ++n) advance(static_cast<int32_t>(n), steps);
+      flushRecord();
       finish();
       writeManifest("finished");
       writeSummary("finished", "");
@@ -372,8 +376,10 @@ class Orchestrator {
     }
   }
 
-  // Forwards the active aero loads of level `level` to the structure, and records the level.
-  void accept(int32_t level) {
+  // Forwards the active aero loads of level `level` to the structure, and prepares the rows that
+  // record the level. The rows are written by flushRecord() right after the next command is
+  // sent, so file I/O overlaps the servers' work instead of delaying the step.
+  void accept(int32_t level, Clock::time_point t0) {
     const protocol::TagKey want{epoch_, level, 0};
     for (const auto& surface : structure_surfaces_) {
       auto it = active_aero_.find(surface);
@@ -381,39 +387,46 @@ class Orchestrator {
       auto sample = *loads_.take(surface + "|" + it->second, want);
       sample.producer = kName;
       sample.tag = protocol::Tag{epoch_, level, 0, seq_};
-      protocol::publishLoads(coupled_writer_, sample);
+      protocol::publishLoads(coupled_writer_, protocol::view(sample));
     }
-    std::map<std::string, protocol::SignalSample> by_producer;
-    for (const auto& producer : signal_producers_) by_producer[producer] = *signals_in_.take(producer, want);
-    std::vector<double> row{timeOf(level), static_cast<double>(level)};
-    for (const auto& [producer, index] : recorded_) row.push_back(by_producer.at(producer).values.at(index));
-    if (case_.output().history_interval() <= 1 || level % static_cast<int32_t>(case_.output().history_interval()) == 0)
-      outputs_.histories.row(row);
+    PendingRecord record;
+    const auto interval = static_cast<int32_t>(std::max<uint32_t>(1, case_.output().history_interval()));
+    if (level % interval == 0) {
+      for (const auto& producer : signal_producers_) by_producer_[producer] = *signals_in_.take(producer, want);
+      record.history = {timeOf(level), static_cast<double>(level)};
+      for (const auto& [producer, index] : recorded_) record.history.push_back(by_producer_.at(producer).values.at(index));
+    }
+    record.log = {static_cast<double>(level), timeOf(level), std::chrono::duration<double>(Clock::now() - t0).count()};
+    for (const auto& s : servers_) record.log.push_back(reports_.count(s) ? reports_.at(s).wall_time : 0.0);
+    pending_ = std::move(record);
     loads_.consumedBefore(level + 1);
     signals_in_.consumedBefore(level + 1);
     last_accepted_ = level;
   }
 
-  void logStep(int32_t step, Clock::time_point t0) {
-    std::vector<double> row{static_cast<double>(step), timeOf(step), std::chrono::duration<double>(Clock::now() - t0).count()};
-    for (const auto& s : servers_) row.push_back(reports_.count(s) ? reports_.at(s).wall_time : 0.0);
-    outputs_.couplingLog.row(row);
+  void flushRecord() {
+    if (!pending_) return;
+    if (!pending_->history.empty()) outputs_.histories.row(pending_->history);
+    outputs_.couplingLog.row(pending_->log);
+    pending_.reset();
   }
 
   void initialize() {
     const auto t0 = Clock::now();
     send(Action::Initialize, 0);
     collect(0, "INITIALIZE");
-    accept(0);
-    logStep(0, t0);
+    accept(0, t0);
   }
 
   void advance(int32_t n, int64_t steps) {
     const auto t0 = Clock::now();
     send(Action::Advance, n);
+    runtime::trace(kName, "sent", n);
+    flushRecord();
     collect(n + 1, "ADVANCE");
-    accept(n + 1);
-    logStep(n + 1, t0);
+    runtime::trace(kName, "collected", n);
+    accept(n + 1, t0);
+    runtime::trace(kName, "accepted", n);
     showProgress(n + 1, steps);
   }
 
@@ -448,6 +461,7 @@ class Orchestrator {
     spdlog::error("run stopped {}{}: {}", where, who, abort.message);
     spdlog::error("outputs so far are in {}", outputs_.directory().string());
     try {
+      flushRecord();  // the last accepted step is kept
       finishing_ = true;
       if (monitor_) monitor_->finishing();
       send(Action::Finish, std::max(current_step_, 0));
@@ -497,6 +511,12 @@ class Orchestrator {
   std::map<std::string, protocol::ChannelDirectory> directories_;
   std::vector<std::string> signal_producers_;
   std::vector<std::pair<std::string, std::size_t>> recorded_;
+  struct PendingRecord {
+    std::vector<double> history;  // empty when this level is not recorded (history_interval)
+    std::vector<double> log;
+  };
+  std::optional<PendingRecord> pending_;
+  std::map<std::string, protocol::SignalSample> by_producer_;
   uint32_t epoch_ = 1;
   uint64_t seq_ = 0;
   int32_t current_step_ = -1;

@@ -107,15 +107,23 @@ RunConfig decode(const swashplate_RunConfig& r) {
                    r.case_pb._length ? std::string(bytes, r.case_pb._length) : std::string()};
 }
 
-void publishKinematics(const transport::Writer<swashplate_SurfaceKinematics>& w, const SurfaceSample& s) {
-  const swashplate_SurfaceKinematics c{borrow(s.surface), encode(s.tag), s.time,
-                                       borrowSequence<dds_sequence_double>(s.data)};
+namespace {
+dds_sequence_double borrowSpan(std::span<const double> data) {
+  dds_sequence_double seq{};
+  seq._maximum = seq._length = static_cast<uint32_t>(data.size());
+  seq._buffer = const_cast<double*>(data.data());
+  seq._release = false;
+  return seq;
+}
+}  // namespace
+
+void publishKinematics(const transport::Writer<swashplate_SurfaceKinematics>& w, const SurfaceView& s) {
+  const swashplate_SurfaceKinematics c{borrow(s.surface), encode(s.tag), s.time, borrowSpan(s.data)};
   w.write(c);
 }
 
-void publishLoads(const transport::Writer<swashplate_SurfaceLoads>& w, const SurfaceSample& s) {
-  const swashplate_SurfaceLoads c{borrow(s.surface), borrow(s.producer), encode(s.tag), s.time,
-                                  borrowSequence<dds_sequence_double>(s.data)};
+void publishLoads(const transport::Writer<swashplate_SurfaceLoads>& w, const SurfaceView& s) {
+  const swashplate_SurfaceLoads c{borrow(s.surface), borrow(s.producer), encode(s.tag), s.time, borrowSpan(s.data)};
   w.write(c);
 }
 

@@ -18,8 +18,8 @@ StepReport decode(const swashplate_StepReport&);
 Announcement decode(const swashplate_Participant&);
 RunConfig decode(const swashplate_RunConfig&);
 
-void publishKinematics(const transport::Writer<swashplate_SurfaceKinematics>&, const SurfaceSample&);
-void publishLoads(const transport::Writer<swashplate_SurfaceLoads>&, const SurfaceSample&);
+void publishKinematics(const transport::Writer<swashplate_SurfaceKinematics>&, const SurfaceView&);
+void publishLoads(const transport::Writer<swashplate_SurfaceLoads>&, const SurfaceView&);
 void publish(const transport::Writer<swashplate_ChannelDirectory>&, const ChannelDirectory&);
 void publish(const transport::Writer<swashplate_Signals>&, const SignalSample&);
 void publish(const transport::Writer<swashplate_StepCommand>&, const StepCommand&);

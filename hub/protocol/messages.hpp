@@ -4,6 +4,7 @@
 
 #include <compare>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,16 @@ struct SurfaceSample {
   double time = 0.0;
   std::vector<double> data;
 };
+
+// A surface sample to publish, borrowing its data: publishing copies nothing on our side.
+struct SurfaceView {
+  const std::string& surface;
+  const std::string& producer;
+  Tag tag;
+  double time;
+  std::span<const double> data;
+};
+inline SurfaceView view(const SurfaceSample& s) { return {s.surface, s.producer, s.tag, s.time, s.data}; }
 
 struct Channel {
   std::string name;

@@ -4,6 +4,7 @@
 #include "hub/protocol/codec.hpp"
 #include "hub/protocol/inbox.hpp"
 #include "hub/protocol/layout.hpp"
+#include "hub/runtime/trace.hpp"
 #include "hub/runtime/waiter.hpp"
 #include "swashplate/schema_hash.hpp"
 
@@ -221,6 +222,7 @@ class Runtime {
           kForever);
       const protocol::StepCommand cmd = commands_.front();
       commands_.pop_front();
+      trace(name().c_str(), "command", cmd.tag.step);
       if (cmd.tag.epoch < epoch_) continue;  // fenced off
       if (std::find(cmd.expected.begin(), cmd.expected.end(), name()) == cmd.expected.end()) continue;
       if (cmd.action == Action::Finish) {
@@ -289,9 +291,11 @@ class Runtime {
     const int32_t level = (!isStructure() && cmd.scheme == protocol::Scheme::Serial) ? n + 1 : n;
     const double level_time = level == n ? cmd.time : cmd.time + cmd.dt;
     const StepInputs in = gatherInputs(level, level_time);
+    trace(name().c_str(), "inputs", n);
     StepOutputs out;
     server_->advance(StepContext{cmd.tag, cmd.time, cmd.dt, cmd.scheme}, in, out);
     publishOutputs(cmd, n + 1, cmd.time + cmd.dt, out);
+    trace(name().c_str(), "published", n);
   }
 
   // Structure: coupled loads of its surfaces; aero: kinematics of the surfaces it loads.
@@ -353,7 +357,7 @@ class Runtime {
       if (!std::isfinite(out.sensors[i]))
         throw StepFailure(fmt::format("sensor '{}' at step {} is {}", channels_[i].name, level, out.sensors[i]));
     for (const auto& s : entry_->surfaces()) {
-      protocol::SurfaceSample sample{s, name(), tag, time, out.surfaces.at(s)};
+      const protocol::SurfaceView sample{s, name(), tag, time, out.surfaces.at(s)};
       if (isStructure())
         protocol::publishKinematics(*kinematics_writer_, sample);
       else
@@ -371,6 +375,7 @@ class Runtime {
       report_matched_ = true;
     }
     protocol::publish(report_writer_, protocol::StepReport{name(), cmd.tag, cmd.action, status, {}, wall, message});
+    trace(name().c_str(), "reported", cmd.tag.step);
   }
 
   // A reliable writer delivers what it wrote before its participant is deleted only if the reader

@@ -4,7 +4,7 @@
 
 namespace swashplate::transport {
 
-Qos::Qos(QosProfile profile, std::chrono::milliseconds lease) : qos_(dds_create_qos()) {
+Qos::Qos(QosProfile profile, std::chrono::milliseconds lease, Endpoint endpoint) : qos_(dds_create_qos()) {
   if (!qos_) throw std::bad_alloc();
   dds_qos_t* q = qos_.get();
   // A reliable writer blocks when a KEEP_ALL reader falls behind; a generous bound keeps a slow
@@ -26,6 +26,9 @@ Qos::Qos(QosProfile profile, std::chrono::milliseconds lease) : qos_(dds_create_
       dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
       break;
   }
+  // A reader keeps every sample until taken: with KEEP_LAST 1 two writers of one key (two
+  // processes announcing the same name) would overwrite each other unseen in the reader cache.
+  if (endpoint == Endpoint::Reader) dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
 }
 
 }  // namespace swashplate::transport

@@ -15,10 +15,13 @@ enum class QosProfile {
   Announcement,  // Latched plus automatic liveliness with a lease: participant announcements
 };
 
+enum class Endpoint { Writer, Reader };
+
 // Owns a dds_qos_t.
 class Qos {
  public:
-  explicit Qos(QosProfile profile, std::chrono::milliseconds lease = std::chrono::seconds(4));
+  explicit Qos(QosProfile profile, std::chrono::milliseconds lease = std::chrono::seconds(4),
+               Endpoint endpoint = Endpoint::Writer);
   const dds_qos_t* get() const noexcept { return qos_.get(); }
 
  private:

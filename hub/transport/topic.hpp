@@ -80,7 +80,7 @@ class Reader {
   Reader(const DomainParticipant& participant, const Topic<T>& topic, QosProfile profile,
          std::chrono::milliseconds lease = std::chrono::seconds(4))
       : topic_name_(topic.name()) {
-    const Qos qos(profile, lease);
+    const Qos qos(profile, lease, Endpoint::Reader);
     entity_ = Entity(check(dds_create_reader(participant.handle(), topic.handle(), qos.get(), nullptr),
                            fmt::format("create reader on '{}'", topic_name_)));
     // Level-triggered while anything (data or an instance-state change) is unread: we always take.

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <set>
 #include <thread>
 
 namespace swashplate::transport {
@@ -33,7 +34,7 @@ TEST(Transport, KeepAllDeliversEveryStepInOrder) {
   for (int n = 0; n < kSteps; ++n) {
     protocol::SurfaceSample s{"blade", "", protocol::Tag{1, n, 0, static_cast<uint64_t>(n)}, 0.001 * n,
                               std::vector<double>(19 * 10, static_cast<double>(n))};
-    protocol::publishKinematics(w, s);
+    protocol::publishKinematics(w, protocol::view(s));
   }
   WaitSet ws(p);
   ws.attach(r.condition(), 1);
@@ -101,6 +102,26 @@ TEST(Transport, LostWriterIsSeenAsAnInstanceStateChange) {
   }
   EXPECT_TRUE(alive_seen);
   EXPECT_TRUE(gone_seen);
+}
+
+TEST(Transport, TwoWritersOfOneKeyAreBothSeen) {
+  // How a duplicate participant name is noticed: both announcements must reach the reader.
+  DomainParticipant p(kDomain, "loopback");
+  protocol::Topics topics(p);
+  Writer<swashplate_Participant> a(p, topics.participant, QosProfile::Announcement);
+  Writer<swashplate_Participant> b(p, topics.participant, QosProfile::Announcement);
+  protocol::publish(a, protocol::Announcement{"aero", "aero", "null", "h", 1, "v", "x"});
+  protocol::publish(b, protocol::Announcement{"aero", "aero", "null", "h", 2, "v", "x"});
+  Reader<swashplate_Participant> r(p, topics.participant, QosProfile::Announcement);  // late: both arrive at once
+  WaitSet ws(p);
+  ws.attach(r.condition(), 1);
+  std::set<dds_instance_handle_t> writers;
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (writers.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(100ms);
+    r.take([&](const swashplate_Participant&, const dds_sample_info_t& info) { writers.insert(info.publication_handle); });
+  }
+  EXPECT_EQ(writers.size(), 2u);
 }
 
 TEST(Transport, ErrorsAreTypedAndNameTheOperation) {

@@ -1,0 +1,29 @@
+# STRUCTURE: geometrically exact multibody structural solver (rotations, beams, sparse Newton).
+# Pure computation: no DDS, no protobuf, nothing from hub/ or adapters/.
+
+# SuiteSparse ships no CMake config on Debian (5.12): locate KLU/UMFPACK and their dependencies.
+find_path(SWASHPLATE_SUITESPARSE_INCLUDE_DIR NAMES klu.h umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
+# Consumers include <suitesparse/klu.h>, so the include dir we add is the parent of suitesparse/.
+get_filename_component(SWASHPLATE_SUITESPARSE_PARENT_DIR ${SWASHPLATE_SUITESPARSE_INCLUDE_DIR} DIRECTORY)
+foreach(lib klu umfpack amd colamd btf suitesparseconfig)
+  string(TOUPPER ${lib} LIBU)
+  find_library(SWASHPLATE_${LIBU}_LIBRARY NAMES ${lib} REQUIRED)
+endforeach()
+
+add_library(swashplate_structure STATIC
+  rotation.cpp
+  sparse_solver.cpp
+  beam_element.cpp
+  structural_model.cpp
+  static_solver.cpp
+  modal_analysis.cpp)
+target_include_directories(swashplate_structure PUBLIC ${SWASHPLATE_SOURCE_DIR})
+# SuiteSparse headers stay private: only sparse_solver.cpp includes them.
+target_include_directories(swashplate_structure SYSTEM PRIVATE ${SWASHPLATE_SUITESPARSE_PARENT_DIR})
+target_link_libraries(swashplate_structure
+  PUBLIC Eigen3::Eigen
+  PRIVATE swashplate_warnings
+          ${SWASHPLATE_KLU_LIBRARY} ${SWASHPLATE_UMFPACK_LIBRARY} ${SWASHPLATE_AMD_LIBRARY}
+          ${SWASHPLATE_COLAMD_LIBRARY} ${SWASHPLATE_BTF_LIBRARY} ${SWASHPLATE_SUITESPARSECONFIG_LIBRARY})
+
+add_subdirectory(tests)

@@ -1,0 +1,267 @@
+#include "solvers/structure/beam_element.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace swashplate::structure {
+
+BeamSection diagonalSection(double ea, double ga2, double ga3, double gj, double ei2, double ei3,
+                            double massPerLength, double i22, double i33) {
+  BeamSection s;
+  s.stiffness.diagonal() << ea, ga2, ga3, gj, ei2, ei3;
+  s.mass.diagonal() << massPerLength, massPerLength, massPerLength, i22 + i33, i22, i33;
+  return s;
+}
+
+template <int N>
+struct BeamElement<N>::ElementKinematics {
+  Mat3 rr;                             // reference rotation R_r
+  std::array<Vec3, N> psi;             // local nodal rotations log(R_r^T R_i)
+  std::array<Mat3, N> a;               // dtheta_r = sum a_j dtheta_j
+  std::array<std::array<Mat3, N>, N> d;  // dpsi_i = sum_j d[i][j] dtheta_j
+};
+
+template <int N>
+typename BeamElement<N>::GaussPoint BeamElement<N>::makePoint(double xi, double w, const States& ref) {
+  GaussPoint gp;
+  std::array<double, N> dxi{};
+  if constexpr (N == 2) {
+    gp.shape = {0.5 * (1.0 - xi), 0.5 * (1.0 + xi)};
+    dxi = {-0.5, 0.5};
+  } else {
+    gp.shape = {0.5 * xi * (xi - 1.0), 1.0 - xi * xi, 0.5 * xi * (xi + 1.0)};
+    dxi = {xi - 0.5, -2.0 * xi, xi + 0.5};
+  }
+  Vec3 tangent = Vec3::Zero();
+  for (int i = 0; i < N; ++i) tangent += dxi[i] * ref[i].position;
+  const double jac = tangent.norm();
+  if (!(jac > 0.0)) throw std::invalid_argument("BeamElement: degenerate reference geometry");
+  for (int i = 0; i < N; ++i) gp.dshape[i] = dxi[i] / jac;
+  gp.weight = w * jac;
+  return gp;
+}
+
+template <int N>
+void BeamElement<N>::setInitialStrains(GaussPoint& gp, const States& ref) const {
+  ElementKinematics ek;
+  elementKinematics(ref, ek);
+  PointKinematics pk;
+  pointKinematics(ref, ek, gp, false, pk);
+  gp.gamma0 = pk.gamma;
+  gp.kappa0 = pk.kappa;
+}
+
+template <int N>
+BeamElement<N>::BeamElement(const std::array<int, N>& nodes, const BeamSection& section,
+                            const States& reference)
+    : nodes_(nodes), section_(section) {
+  if constexpr (N == 2) {
+    stiffnessPoints_[0] = makePoint(0.0, 2.0, reference);
+    const double g = 1.0 / std::sqrt(3.0);
+    massPoints_[0] = makePoint(-g, 1.0, reference);
+    massPoints_[1] = makePoint(g, 1.0, reference);
+  } else {
+    const double g = 1.0 / std::sqrt(3.0);
+    stiffnessPoints_[0] = makePoint(-g, 1.0, reference);
+    stiffnessPoints_[1] = makePoint(g, 1.0, reference);
+    const double h = std::sqrt(0.6);
+    massPoints_[0] = makePoint(-h, 5.0 / 9.0, reference);
+    massPoints_[1] = makePoint(0.0, 8.0 / 9.0, reference);
+    massPoints_[2] = makePoint(h, 5.0 / 9.0, reference);
+  }
+  for (auto& gp : stiffnessPoints_) setInitialStrains(gp, reference);
+  for (auto& gp : massPoints_) setInitialStrains(gp, reference);
+  length_ = 0.0;
+  for (const auto& gp : massPoints_) length_ += gp.weight;
+}
+
+template <int N>
+void BeamElement<N>::elementKinematics(const States& s, ElementKinematics& ek) const {
+  // Reference rotation and its variation map dtheta_r = sum a_j dtheta_j.
+  if constexpr (N == 2) {
+    const Mat3& r0 = s[0].rotation;
+    const Vec3 phi = logMap(r0.transpose() * s[1].rotation);
+    ek.rr = r0 * expMap(0.5 * phi);
+    // d(phi) = T(phi)^-1 R_0^T (dtheta_1 - dtheta_0); dtheta_r = dtheta_0 + R_0 T(phi/2) d(phi)/2.
+    const Mat3 b = 0.5 * r0 * tangentOperator(0.5 * phi) * tangentOperatorInverse(phi) * r0.transpose();
+    ek.a[0] = Mat3::Identity() - b;
+    ek.a[1] = b;
+  } else {
+    ek.rr = s[1].rotation;
+    ek.a[0].setZero();
+    ek.a[1].setIdentity();
+    ek.a[2].setZero();
+  }
+  const Mat3 rrt = ek.rr.transpose();
+  for (int i = 0; i < N; ++i) {
+    ek.psi[i] = logMap(rrt * s[i].rotation);
+    // dpsi_i = T(psi_i)^-1 R_r^T (dtheta_i - dtheta_r)
+    const Mat3 ti = tangentOperatorInverse(ek.psi[i]) * rrt;
+    for (int j = 0; j < N; ++j) {
+      ek.d[i][j] = -ti * ek.a[j];
+      if (i == j) ek.d[i][j] += ti;
+    }
+  }
+}
+
+template <int N>
+void BeamElement<N>::pointKinematics(const States& s, const ElementKinematics& ek, const GaussPoint& gp,
+                                     bool variations, PointKinematics& pk) const {
+  Vec3 psi = Vec3::Zero();
+  Vec3 dpsi = Vec3::Zero();  // psi'
+  pk.dx.setZero();
+  for (int i = 0; i < N; ++i) {
+    psi += gp.shape[i] * ek.psi[i];
+    dpsi += gp.dshape[i] * ek.psi[i];
+    pk.dx += gp.dshape[i] * s[i].position;
+  }
+  const Mat3 t = tangentOperator(psi);
+  pk.rotation = ek.rr * expMap(psi);
+  pk.gamma = pk.rotation.transpose() * pk.dx;
+  pk.kappa = t.transpose() * dpsi;
+  if (!variations) return;
+  // dtheta  = dtheta_r + R_r T(psi) dpsi(s)
+  // dtheta' = R_r (dT(psi)[psi'] dpsi(s) + T(psi) dpsi'(s))
+  const Mat3 rt = ek.rr * t;
+  const Mat3 rdt = ek.rr * tangentOperatorDerivative(psi, dpsi);
+  for (int j = 0; j < N; ++j) {
+    Mat3 sumN = Mat3::Zero();
+    Mat3 sumDn = Mat3::Zero();
+    for (int i = 0; i < N; ++i) {
+      sumN += gp.shape[i] * ek.d[i][j];
+      sumDn += gp.dshape[i] * ek.d[i][j];
+    }
+    pk.g[j] = ek.a[j] + rt * sumN;
+    pk.h[j] = rdt * sumN + rt * sumDn;
+  }
+}
+
+template <int N>
+void BeamElement<N>::internalForces(const States& s, VecE& f) const {
+  f.setZero();
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  PointKinematics pk;
+  for (const GaussPoint& gp : stiffnessPoints_) {
+    pointKinematics(s, ek, gp, true, pk);
+    Vec6 strain;
+    strain << pk.gamma - gp.gamma0, pk.kappa - gp.kappa0;
+    const Vec6 stress = section_.stiffness * strain;
+    const Vec3 n = pk.rotation * stress.head<3>();  // spatial force resultant
+    const Vec3 m = pk.rotation * stress.tail<3>();  // spatial moment resultant
+    // delta Gamma . N = dx' . n + dtheta . (n x x');  delta kappa . M = dtheta' . m
+    const Vec3 nx = n.cross(pk.dx);
+    for (int j = 0; j < N; ++j) {
+      f.template segment<3>(6 * j) += gp.weight * gp.dshape[j] * n;
+      f.template segment<3>(6 * j + 3) += gp.weight * (pk.g[j].transpose() * nx + pk.h[j].transpose() * m);
+    }
+  }
+}
+
+template <int N>
+double BeamElement<N>::strainEnergy(const States& s) const {
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  PointKinematics pk;
+  double e = 0.0;
+  for (const GaussPoint& gp : stiffnessPoints_) {
+    pointKinematics(s, ek, gp, false, pk);
+    Vec6 strain;
+    strain << pk.gamma - gp.gamma0, pk.kappa - gp.kappa0;
+    e += 0.5 * gp.weight * strain.dot(section_.stiffness * strain);
+  }
+  return e;
+}
+
+template <int N>
+std::array<Vec6, N - 1> BeamElement<N>::strains(const States& s) const {
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  PointKinematics pk;
+  std::array<Vec6, N - 1> out;
+  for (int p = 0; p < N - 1; ++p) {
+    pointKinematics(s, ek, stiffnessPoints_[p], false, pk);
+    out[p] << pk.gamma - stiffnessPoints_[p].gamma0, pk.kappa - stiffnessPoints_[p].kappa0;
+  }
+  return out;
+}
+
+template <int N>
+void BeamElement<N>::tangentStiffness(const States& s, MatE& k, VecE& f) const {
+  // Central differences along the Newton update itself (x + h e_k, exp(h e_k) R), so the result
+  // is exactly the Jacobian Newton needs, including its non-symmetry away from equilibrium.
+  // Step sizes balance truncation O(h^2) against round-off O(eps/h): relative error ~1e-10.
+  constexpr double kRotationStep = 1e-6;
+  const double translationStep = 1e-6 * length_;
+  internalForces(s, f);
+  States p = s;
+  VecE fp;
+  VecE fm;
+  for (int node = 0; node < N; ++node) {
+    for (int c = 0; c < 6; ++c) {
+      const bool rot = c >= 3;
+      const double h = rot ? kRotationStep : translationStep;
+      Vec3 e = Vec3::Zero();
+      e(c % 3) = h;
+      if (rot) {
+        p[node].rotation = expMap(e) * s[node].rotation;
+      } else {
+        p[node].position = s[node].position + e;
+      }
+      internalForces(p, fp);
+      if (rot) {
+        p[node].rotation = expMap(-e) * s[node].rotation;
+      } else {
+        p[node].position = s[node].position - e;
+      }
+      internalForces(p, fm);
+      p[node] = s[node];
+      k.col(6 * node + c) = (fp - fm) / (2.0 * h);
+    }
+  }
+}
+
+template <int N>
+void BeamElement<N>::massMatrix(const States& s, MatE& m) const {
+  m.setZero();
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  PointKinematics pk;
+  Eigen::Matrix<double, 6, kDofs> b;
+  Mat6 rot = Mat6::Zero();
+  for (const GaussPoint& gp : massPoints_) {
+    pointKinematics(s, ek, gp, true, pk);
+    b.setZero();
+    for (int j = 0; j < N; ++j) {
+      b.template block<3, 3>(0, 6 * j) = gp.shape[j] * Mat3::Identity();
+      b.template block<3, 3>(3, 6 * j + 3) = pk.g[j];
+    }
+    rot.template block<3, 3>(0, 0) = pk.rotation;
+    rot.template block<3, 3>(3, 3) = pk.rotation;
+    const Mat6 spatialMass = rot * section_.mass * rot.transpose();
+    m.noalias() += gp.weight * b.transpose() * spatialMass * b;
+  }
+}
+
+template <int N>
+void BeamElement<N>::centrifugalLoad(const States& s, const Vec3& omega, VecE& f, MatE& k) const {
+  f.setZero();
+  const Mat3 ww = skew(omega) * skew(omega);
+  const double mass = section_.mass(0, 0);
+  for (const GaussPoint& gp : massPoints_) {
+    Vec3 x = Vec3::Zero();
+    for (int i = 0; i < N; ++i) x += gp.shape[i] * s[i].position;
+    const Vec3 load = -mass * (ww * x);
+    for (int i = 0; i < N; ++i) {
+      f.template segment<3>(6 * i) += gp.weight * gp.shape[i] * load;
+      for (int j = 0; j < N; ++j) {
+        k.template block<3, 3>(6 * i, 6 * j) += gp.weight * gp.shape[i] * gp.shape[j] * mass * ww;
+      }
+    }
+  }
+}
+
+template class BeamElement<2>;
+template class BeamElement<3>;
+
+}  // namespace swashplate::structure

@@ -1,0 +1,128 @@
+#pragma once
+// Geometrically exact (Simo-Reissner) beam element, two or three nodes.
+//
+// Kinematics: nodal positions x_i and nodal cross-section rotations R_i (material -> spatial; the
+// reference rotations R_i0 given at construction carry initial curvature and pretwist). Rotations
+// are interpolated objectively (Crisfield & Jelenic 1999): R(s) = R_r exp(sum N_i(s) psi_i) with
+// psi_i = log(R_r^T R_i) and a reference rotation R_r built from nodal rotations only
+//   two nodes:   R_r = R_0 exp(log(R_0^T R_1)/2)   (mid-rotation, symmetric in the nodes)
+//   three nodes: R_r = R_1                          (the middle node)
+// so strains are invariant under rigid motions and path independent.
+// Strains (material frame, ordering [Gamma_1..3, kappa_1..3], axis 1 along the beam):
+//   Gamma = R^T x' - (R^T x')_0,  kappa = T(psi)^T psi' - kappa_0
+// measured from the reference configuration interpolated the same way, so the reference is exactly
+// strain free however curved it is. Stiffness uses reduced Gauss integration (n-1 points) against
+// shear locking; the mass uses n points.
+//
+// Generalized coordinates per node, in order: [dx (3), dtheta (3)], both SPATIAL, with the
+// rotation update R <- exp(dtheta) R. Residual vectors are the corresponding virtual-work
+// conjugates (spatial forces and moments).
+//
+// The internal force vector is analytic (exact variation through the reference rotation and the
+// log maps). The tangent stiffness is a CENTRAL FINITE DIFFERENCE of that analytic residual along
+// the same multiplicative update (see tangentStiffness): it is the consistent linearization to
+// O(h^2) and is tested against the residual and against the strain energy.
+#include "solvers/structure/rotation.hpp"
+
+#include <array>
+
+namespace swashplate::structure {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Cross-sectional properties in the material frame of the section.
+//   stiffness: [Gamma; kappa] -> [N; M] (full 6x6, couplings allowed, symmetric)
+//   mass:      [v; omega] (material components) -> [linear; angular momentum] per unit length
+struct BeamSection {
+  Mat6 stiffness = Mat6::Zero();
+  Mat6 mass = Mat6::Zero();
+};
+
+// Diagonal section: EA, shear stiffnesses GA2 GA3 (already including shear factors), torsion GJ,
+// bending EI2 (about axis 2) EI3 (about axis 3); mass per length m and mass moments of inertia per
+// length about axes 2 and 3 (polar = i22 + i33).
+BeamSection diagonalSection(double ea, double ga2, double ga3, double gj, double ei2, double ei3,
+                            double massPerLength = 0.0, double i22 = 0.0, double i33 = 0.0);
+
+struct NodeState {
+  Vec3 position = Vec3::Zero();
+  Mat3 rotation = Mat3::Identity();
+};
+
+template <int N>
+class BeamElement {
+  static_assert(N == 2 || N == 3, "two- or three-node beam");
+
+ public:
+  static constexpr int kNodes = N;
+  static constexpr int kDofs = 6 * N;
+  static constexpr int kStiffnessPoints = N - 1;
+  static constexpr int kMassPoints = N;
+  using VecE = Eigen::Matrix<double, kDofs, 1>;
+  using MatE = Eigen::Matrix<double, kDofs, kDofs>;
+  using States = std::array<NodeState, N>;
+
+  // nodes: global node ids, ordered along the beam (for three nodes the middle one second).
+  BeamElement(const std::array<int, N>& nodes, const BeamSection& section, const States& reference);
+
+  const std::array<int, N>& nodes() const { return nodes_; }
+  const BeamSection& section() const { return section_; }
+  double referenceLength() const { return length_; }
+
+  // Internal (elastic) forces conjugate to [dx, dtheta] per node.
+  void internalForces(const States& s, VecE& f) const;
+  double strainEnergy(const States& s) const;
+  // Tangent stiffness d f / d q (finite difference of internalForces, see header comment) and f.
+  void tangentStiffness(const States& s, MatE& k, VecE& f) const;
+  // Sectional strains [Gamma; kappa] (material) at the stiffness Gauss points.
+  std::array<Vec6, N - 1> strains(const States& s) const;
+
+  // Consistent mass matrix linearized about state s (velocities v = sum N_i v_i, spatial angular
+  // velocities through the exact variation map of the interpolation).
+  void massMatrix(const States& s, MatE& m) const;
+
+  // Steady centrifugal load in a frame rotating at constant omega (spatial), from the
+  // translational sectional mass m (no offset): f_ext = -int N_i m omega x (omega x x) ds.
+  // Adds its load stiffness to k (r = f_int - f_ext convention) and returns f_ext in f.
+  void centrifugalLoad(const States& s, const Vec3& omega, VecE& f, MatE& k) const;
+
+ private:
+  struct GaussPoint {
+    double weight = 0.0;    // Gauss weight times reference Jacobian ds/dxi
+    std::array<double, N> shape{};
+    std::array<double, N> dshape{};  // d/ds
+    Vec3 gamma0 = Vec3::Zero();
+    Vec3 kappa0 = Vec3::Zero();
+  };
+
+  // Strains at a Gauss point, plus (optionally) the variation maps needed by the residual.
+  struct PointKinematics {
+    Mat3 rotation;
+    Vec3 dx;      // x'
+    Vec3 gamma;   // R^T x' (total, not reduced by gamma0)
+    Vec3 kappa;   // total material curvature
+    std::array<Mat3, N> g;  // dtheta(s)  = sum g_j dtheta_j
+    std::array<Mat3, N> h;  // dtheta'(s) = sum h_j dtheta_j
+  };
+  struct ElementKinematics;
+  void elementKinematics(const States& s, ElementKinematics& ek) const;
+  void pointKinematics(const States& s, const ElementKinematics& ek, const GaussPoint& gp,
+                       bool variations, PointKinematics& pk) const;
+  static GaussPoint makePoint(double xi, double w, const States& ref);
+  void setInitialStrains(GaussPoint& gp, const States& ref) const;
+
+  std::array<int, N> nodes_;
+  BeamSection section_;
+  double length_ = 0.0;
+  std::array<GaussPoint, N - 1> stiffnessPoints_;
+  std::array<GaussPoint, N> massPoints_;
+};
+
+using Beam2 = BeamElement<2>;
+using Beam3 = BeamElement<3>;
+
+extern template class BeamElement<2>;
+extern template class BeamElement<3>;
+
+}  // namespace swashplate::structure

@@ -1,0 +1,148 @@
+#include "solvers/structure/rotation.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace swashplate::structure {
+
+namespace {
+
+// Below this angle the closed forms lose digits to cancellation (the worst one, c2 below, has a
+// numerator of order phi^5); the even series to phi^16 is exact to round-off there (next term
+// < 1e-21 at phi = 0.5). Coefficients generated with sympy.
+constexpr double kSeriesAngle = 0.5;
+
+using Series = std::array<double, 9>;
+constexpr Series kSinc{1, -0.16666666666666666, 0.0083333333333333332, -0.00019841269841269841, 2.7557319223985893e-06, -2.505210838544172e-08, 1.6059043836821613e-10, -7.6471637318198164e-13, 2.8114572543455206e-15};  // sin(phi)/phi
+constexpr Series kA{0.5, -0.041666666666666664, 0.0013888888888888889, -2.4801587301587302e-05, 2.7557319223985888e-07, -2.08767569878681e-09, 1.1470745597729725e-11, -4.7794773323873853e-14, 1.5619206968586225e-16};     // (1 - cos phi)/phi^2
+constexpr Series kB{0.16666666666666666, -0.0083333333333333332, 0.00019841269841269841, -2.7557319223985893e-06, 2.505210838544172e-08, -1.6059043836821613e-10, 7.6471637318198164e-13, -2.8114572543455206e-15, 8.2206352466243295e-18};     // (phi - sin phi)/phi^3
+constexpr Series kC1{-0.083333333333333329, 0.0055555555555555558, -0.00014880952380952382, 2.2045855379188711e-06, -2.08767569878681e-08, 1.376489471727567e-10, -6.6912682653423392e-13, 2.499073114973796e-15, -7.398571721961897e-18};    // a'(phi)/phi
+constexpr Series kC2{-0.016666666666666666, 0.00079365079365079365, -1.6534391534391536e-05, 2.0041686708353376e-07, -1.6059043836821615e-09, 9.1765964781837793e-12, -3.936040156083729e-14, 1.3153016394598927e-16, -3.5231293914104271e-19};    // b'(phi)/phi
+constexpr Series kG{0.083333333333333329, 0.0013888888888888889, 3.3068783068783071e-05, 8.2671957671957675e-07, 2.08767569878681e-08, 5.2841901386874932e-10, 1.3382536530684679e-11, 3.3896802963225827e-13, 8.5860620562778452e-15};     // (1 - (phi/2) cot(phi/2))/phi^2
+
+double evalSeries(const Series& c, double p2) {
+  double r = c.back();
+  for (std::size_t k = c.size() - 1; k-- > 0;) r = r * p2 + c[k];
+  return r;
+}
+
+struct TangentCoefficients {
+  double a;  // (1 - cos phi)/phi^2
+  double b;  // (phi - sin phi)/phi^3
+};
+
+TangentCoefficients tangentCoefficients(double phi) {
+  const double p2 = phi * phi;
+  if (phi < kSeriesAngle) return {evalSeries(kA, p2), evalSeries(kB, p2)};
+  const double sh = std::sin(0.5 * phi);
+  // 1 - cos(phi) = 2 sin^2(phi/2): no cancellation.
+  return {2.0 * sh * sh / p2, (phi - std::sin(phi)) / (p2 * phi)};
+}
+
+}  // namespace
+
+Mat3 skew(const Vec3& a) {
+  Mat3 m;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return m;
+}
+
+Vec3 axial(const Mat3& m) {
+  return 0.5 * Vec3(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1));
+}
+
+Mat3 expMap(const Vec3& psi) {
+  const double phi = psi.norm();
+  const double s = phi < kSeriesAngle ? evalSeries(kSinc, phi * phi) : std::sin(phi) / phi;
+  const double c = tangentCoefficients(phi).a;
+  const Mat3 k = skew(psi);
+  return Mat3::Identity() + s * k + c * k * k;
+}
+
+Vec4 quaternionFromMatrix(const Mat3& r) {
+  // Shepperd: pivot on the largest of (trace, diagonal) so the square root is never of a small
+  // number; this is what keeps logMap accurate at phi close to pi.
+  const double tr = r.trace();
+  Vec4 q;
+  if (tr >= r(0, 0) && tr >= r(1, 1) && tr >= r(2, 2)) {
+    const double w4 = 2.0 * std::sqrt(1.0 + tr);
+    q << 0.25 * w4, (r(2, 1) - r(1, 2)) / w4, (r(0, 2) - r(2, 0)) / w4, (r(1, 0) - r(0, 1)) / w4;
+  } else if (r(0, 0) >= r(1, 1) && r(0, 0) >= r(2, 2)) {
+    const double x4 = 2.0 * std::sqrt(1.0 + 2.0 * r(0, 0) - tr);
+    q << (r(2, 1) - r(1, 2)) / x4, 0.25 * x4, (r(0, 1) + r(1, 0)) / x4, (r(0, 2) + r(2, 0)) / x4;
+  } else if (r(1, 1) >= r(2, 2)) {
+    const double y4 = 2.0 * std::sqrt(1.0 + 2.0 * r(1, 1) - tr);
+    q << (r(0, 2) - r(2, 0)) / y4, (r(0, 1) + r(1, 0)) / y4, 0.25 * y4, (r(1, 2) + r(2, 1)) / y4;
+  } else {
+    const double z4 = 2.0 * std::sqrt(1.0 + 2.0 * r(2, 2) - tr);
+    q << (r(1, 0) - r(0, 1)) / z4, (r(0, 2) + r(2, 0)) / z4, (r(1, 2) + r(2, 1)) / z4, 0.25 * z4;
+  }
+  if (q(0) < 0.0) q = -q;
+  return q / q.norm();
+}
+
+Mat3 matrixFromQuaternion(const Vec4& qIn) {
+  const Vec4 q = qIn / qIn.norm();
+  const double w = q(0);
+  const Vec3 v = q.tail<3>();
+  return (w * w - v.squaredNorm()) * Mat3::Identity() + 2.0 * v * v.transpose() + 2.0 * w * skew(v);
+}
+
+Vec3 logMap(const Mat3& r) {
+  const Vec4 q = quaternionFromMatrix(r);
+  const Vec3 v = q.tail<3>();
+  const double s = v.norm();   // sin(phi/2)
+  const double w = q(0);       // cos(phi/2) >= 0, so phi in [0, pi]
+  if (s < 1e-6) {
+    // atan2(s, w)/s = (1/w)(1 - s^2/(3 w^2) + ...); w ~ 1 here.
+    return (2.0 / w) * (1.0 - s * s / (3.0 * w * w)) * v;
+  }
+  return (2.0 * std::atan2(s, w) / s) * v;
+}
+
+Mat3 tangentOperator(const Vec3& psi) {
+  const TangentCoefficients k = tangentCoefficients(psi.norm());
+  const Mat3 p = skew(psi);
+  return Mat3::Identity() + k.a * p + k.b * p * p;
+}
+
+Mat3 tangentOperatorInverse(const Vec3& psi) {
+  const double phi = psi.norm();
+  double g = 0.0;
+  if (phi < kSeriesAngle) {
+    g = evalSeries(kG, phi * phi);
+  } else {
+    const double half = 0.5 * phi;
+    g = (1.0 - half * std::cos(half) / std::sin(half)) / (phi * phi);
+  }
+  const Mat3 p = skew(psi);
+  return Mat3::Identity() - 0.5 * p + g * p * p;
+}
+
+Mat3 tangentOperatorDerivative(const Vec3& psi, const Vec3& a) {
+  const double phi = psi.norm();
+  const TangentCoefficients k = tangentCoefficients(phi);
+  // c1 = a'(phi)/phi, c2 = b'(phi)/phi, so that d(a)[a] = c1 (psi . a).
+  double c1 = 0.0;
+  double c2 = 0.0;
+  if (phi < kSeriesAngle) {
+    c1 = evalSeries(kC1, phi * phi);
+    c2 = evalSeries(kC2, phi * phi);
+  } else {
+    const double sn = std::sin(phi);
+    const double cs = std::cos(phi);
+    const double p4 = phi * phi * phi * phi;
+    c1 = (phi * sn - 2.0 + 2.0 * cs) / p4;
+    c2 = (3.0 * sn - 2.0 * phi - phi * cs) / (p4 * phi);
+  }
+  const double pa = psi.dot(a);
+  const Mat3 p = skew(psi);
+  const Mat3 sa = skew(a);
+  return c1 * pa * p + k.a * sa + c2 * pa * p * p + k.b * (sa * p + p * sa);
+}
+
+Vec3 composeRotationVectors(const Vec3& a, const Vec3& b) { return logMap(expMap(a) * expMap(b)); }
+
+Mat3 applySpatialIncrement(const Mat3& r, const Vec3& dtheta) { return expMap(dtheta) * r; }
+
+}  // namespace swashplate::structure

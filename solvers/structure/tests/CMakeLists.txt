@@ -1,0 +1,19 @@
+# Unit tests are discovered one ctest entry per test (Validation* suites excluded); the physics
+# acceptance checks are registered separately as structure_* tests labelled `validation`.
+add_executable(structure_tests
+  rotation_test.cpp
+  sparse_solver_test.cpp
+  beam_element_test.cpp
+  static_solver_test.cpp
+  validation_test.cpp)
+target_link_libraries(structure_tests PRIVATE swashplate_structure GTest::gtest_main swashplate_warnings)
+
+include(GoogleTest)
+gtest_discover_tests(structure_tests TEST_FILTER "-Validation*")
+
+add_test(NAME structure_rollup COMMAND structure_tests --gtest_filter=ValidationRollup.*)
+add_test(NAME structure_cantilever_tip COMMAND structure_tests --gtest_filter=ValidationCantilever.*)
+add_test(NAME structure_cantilever_modes COMMAND structure_tests --gtest_filter=ValidationModal.*)
+add_test(NAME structure_rotating_cantilever COMMAND structure_tests --gtest_filter=ValidationRotating.*)
+set_tests_properties(structure_rollup structure_cantilever_tip structure_cantilever_modes
+                     structure_rotating_cantilever PROPERTIES LABELS validation TIMEOUT 60)

@@ -1,0 +1,178 @@
+#include "solvers/structure/beam_element.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <random>
+
+namespace swashplate::structure {
+namespace {
+
+// Fully coupled, symmetric positive definite sectional stiffness of order one.
+BeamSection coupledSection() {
+  Eigen::Matrix<double, 6, 6> a;
+  a << 1.0, 0.1, -0.2, 0.05, 0.0, 0.1,  //
+      0.0, 0.8, 0.1, 0.0, 0.02, 0.0,    //
+      0.0, 0.0, 0.9, 0.1, 0.0, -0.05,   //
+      0.0, 0.0, 0.0, 0.5, 0.1, 0.0,     //
+      0.0, 0.0, 0.0, 0.0, 0.7, 0.05,    //
+      0.0, 0.0, 0.0, 0.0, 0.0, 0.6;
+  BeamSection s;
+  s.stiffness = a.transpose() * a + 0.1 * Mat6::Identity();
+  s.mass = Mat6::Identity();
+  s.mass(0, 0) = s.mass(1, 1) = s.mass(2, 2) = 2.0;
+  return s;
+}
+
+// A curved, pretwisted reference: points on an arc, rotations from the arc tangent plus twist.
+template <int N>
+std::array<NodeState, N> curvedReference() {
+  std::array<NodeState, N> ref;
+  for (int i = 0; i < N; ++i) {
+    const double t = static_cast<double>(i) / (N - 1);
+    const double a = 0.6 * t;
+    ref[i].position = Vec3(std::sin(a) / 0.6, (1.0 - std::cos(a)) / 0.6, 0.1 * t);
+    ref[i].rotation = expMap(Vec3(0.0, 0.0, a)) * expMap(Vec3(0.3 * t, 0.0, 0.0));
+  }
+  return ref;
+}
+
+template <int N>
+std::array<NodeState, N> perturb(const std::array<NodeState, N>& s, double amp, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-amp, amp);
+  auto out = s;
+  for (auto& n : out) {
+    n.position += Vec3(u(gen), u(gen), u(gen));
+    n.rotation = expMap(Vec3(u(gen), u(gen), u(gen))) * n.rotation;
+  }
+  return out;
+}
+
+// State moved along generalized direction v by step h (the solver's own update rule).
+template <int N>
+std::array<NodeState, N> moved(const std::array<NodeState, N>& s,
+                               const Eigen::Matrix<double, 6 * N, 1>& v, double h) {
+  auto out = s;
+  for (int i = 0; i < N; ++i) {
+    out[i].position += h * v.template segment<3>(6 * i);
+    out[i].rotation = expMap(h * v.template segment<3>(6 * i + 3)) * s[i].rotation;
+  }
+  return out;
+}
+
+template <typename T>
+class BeamElementTyped : public ::testing::Test {};
+using ElementTypes = ::testing::Types<Beam2, Beam3>;
+TYPED_TEST_SUITE(BeamElementTyped, ElementTypes);
+
+TYPED_TEST(BeamElementTyped, CurvedTwistedReferenceIsStrainFree) {
+  constexpr int N = TypeParam::kNodes;
+  const auto ref = curvedReference<N>();
+  const TypeParam e(std::array<int, N>{}, coupledSection(), ref);
+  typename TypeParam::VecE f;
+  e.internalForces(ref, f);
+  EXPECT_LT(f.norm(), 1e-13);
+  EXPECT_LT(e.strainEnergy(ref), 1e-28);
+}
+
+TYPED_TEST(BeamElementTyped, ResidualIsGradientOfStrainEnergy) {
+  constexpr int N = TypeParam::kNodes;
+  const auto ref = curvedReference<N>();
+  const TypeParam e(std::array<int, N>{}, coupledSection(), ref);
+  const auto s = perturb<N>(ref, 0.2, 11);
+  typename TypeParam::VecE f;
+  e.internalForces(s, f);
+  const double h = 1e-5;
+  for (int k = 0; k < 6 * N; ++k) {
+    typename TypeParam::VecE v = TypeParam::VecE::Zero();
+    v(k) = 1.0;
+    const double g = (e.strainEnergy(moved<N>(s, v, h)) - e.strainEnergy(moved<N>(s, v, -h))) / (2.0 * h);
+    EXPECT_NEAR(f(k), g, 1e-8 * std::max(1.0, f.norm())) << "dof " << k;
+  }
+}
+
+TYPED_TEST(BeamElementTyped, FiniteDifferenceTangentMatchesAnalyticResidual) {
+  // The element tangent is itself a finite difference (step 1e-6); check it against directional
+  // derivatives of the analytic residual taken with a different step and random directions.
+  constexpr int N = TypeParam::kNodes;
+  const auto ref = curvedReference<N>();
+  const TypeParam e(std::array<int, N>{}, coupledSection(), ref);
+  const auto s = perturb<N>(ref, 0.3, 12);
+  typename TypeParam::MatE k;
+  typename TypeParam::VecE f;
+  e.tangentStiffness(s, k, f);
+  std::mt19937 gen(13);
+  std::normal_distribution<double> nd;
+  for (int trial = 0; trial < 5; ++trial) {
+    typename TypeParam::VecE v;
+    for (int i = 0; i < 6 * N; ++i) v(i) = nd(gen);
+    const double h = 1e-4;
+    typename TypeParam::VecE fp;
+    typename TypeParam::VecE fm;
+    e.internalForces(moved<N>(s, v, h), fp);
+    e.internalForces(moved<N>(s, v, -h), fm);
+    const typename TypeParam::VecE fd = (fp - fm) / (2.0 * h);
+    EXPECT_LT((k * v - fd).norm(), 1e-7 * fd.norm());
+  }
+  // At the reference (an equilibrium) the tangent is the symmetric Hessian of the energy.
+  e.tangentStiffness(ref, k, f);
+  EXPECT_LT((k - k.transpose()).norm(), 1e-8 * k.norm());
+  EXPECT_GT(k.norm(), 0.1);
+}
+
+TYPED_TEST(BeamElementTyped, ObjectiveUnderSuperposedRigidMotion) {
+  constexpr int N = TypeParam::kNodes;
+  const auto ref = curvedReference<N>();
+  const TypeParam e(std::array<int, N>{}, coupledSection(), ref);
+  const auto s = perturb<N>(ref, 0.2, 14);
+  const Mat3 q = expMap(Vec3(2.0, -1.0, 0.7));  // large rigid rotation
+  const Vec3 c(3.0, -4.0, 1.0);
+  auto sr = s;
+  for (auto& n : sr) {
+    n.position = q * n.position + c;
+    n.rotation = q * n.rotation;
+  }
+  EXPECT_NEAR(e.strainEnergy(sr), e.strainEnergy(s), 1e-13);
+  const auto a = e.strains(s);
+  const auto b = e.strains(sr);
+  for (std::size_t p = 0; p < a.size(); ++p) EXPECT_LT((a[p] - b[p]).norm(), 1e-13);
+  // Spatial forces and moments rotate with the body.
+  typename TypeParam::VecE f;
+  typename TypeParam::VecE fr;
+  e.internalForces(s, f);
+  e.internalForces(sr, fr);
+  for (int i = 0; i < 2 * N; ++i) {
+    EXPECT_LT((fr.template segment<3>(3 * i) - q * f.template segment<3>(3 * i)).norm(), 1e-12);
+  }
+  // A rigid motion of the reference itself produces no strain at all.
+  auto rr = ref;
+  for (auto& n : rr) {
+    n.position = q * n.position + c;
+    n.rotation = q * n.rotation;
+  }
+  EXPECT_LT(e.strainEnergy(rr), 1e-26);
+}
+
+TYPED_TEST(BeamElementTyped, MassMatrixGivesRigidBodyKineticEnergy) {
+  constexpr int N = TypeParam::kNodes;
+  std::array<NodeState, N> ref;
+  for (int i = 0; i < N; ++i) ref[i].position = Vec3(2.0 * i / (N - 1), 0.0, 0.0);
+  BeamSection sec = coupledSection();
+  sec.mass = diagonalSection(1, 1, 1, 1, 1, 1, 3.0, 0.2, 0.1).mass;
+  const TypeParam e(std::array<int, N>{}, sec, ref);
+  typename TypeParam::MatE m;
+  e.massMatrix(ref, m);
+  EXPECT_LT((m - m.transpose()).norm(), 1e-14);
+  typename TypeParam::VecE v = TypeParam::VecE::Zero();
+  for (int i = 0; i < N; ++i) v.template segment<3>(6 * i) = Vec3(1.0, 2.0, -1.0);
+  EXPECT_NEAR(v.dot(m * v), 3.0 * 2.0 * 6.0, 1e-12);  // m L |v|^2
+  // Spin about the beam axis: polar inertia (0.3) times L.
+  v.setZero();
+  for (int i = 0; i < N; ++i) v(6 * i + 3) = 1.0;
+  EXPECT_NEAR(v.dot(m * v), 0.3 * 2.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace swashplate::structure
