@@ -241,12 +241,13 @@ class Runtime {
     const auto t0 = Clock::now();
     try {
       if (!config_error_.empty()) throw StepFailure(config_error_);
+      std::optional<Produced> produced;
       switch (cmd.action) {
         case Action::Initialize:
-          initialize(cmd);
+          produced = initialize(cmd);
           break;
         case Action::Advance:
-          advance(cmd);
+          produced = advance(cmd);
           break;
         case Action::Checkpoint:
           server_->checkpoint({});
@@ -257,7 +258,14 @@ class Runtime {
         default:
           throw NotSupported(fmt::format("{} is not supported by this build", protocol::toString(cmd.action)));
       }
-      report(cmd, Status::Ok, "", seconds(Clock::now() - t0));
+      const double wall = seconds(Clock::now() - t0);
+      // Order by who waits: the structure's kinematics go first (an aero server waits for them);
+      // the report goes before data only the orchestrator waits for, so that the last message of
+      // a step reaches it as early as possible.
+      if (produced && isStructure()) publishSurfaces(*produced);
+      report(cmd, Status::Ok, "", wall);
+      if (produced && !isStructure()) publishSurfaces(*produced);
+      if (produced) publishSignals(*produced);
     } catch (const Stop&) {
       throw;
     } catch (const NotSupported& e) {
@@ -272,7 +280,14 @@ class Runtime {
 
   bool isStructure() const { return kinematics_writer_.has_value(); }
 
-  void initialize(const protocol::StepCommand& cmd) {
+  // What a step produced, validated, waiting to be published.
+  struct Produced {
+    protocol::Tag tag;
+    double time;
+    StepOutputs outputs;
+  };
+
+  Produced initialize(const protocol::StepCommand& cmd) {
     if (isStructure()) {
       awaitMatched(*kinematics_writer_, count(casefile::AERO));
     } else {
@@ -282,10 +297,10 @@ class Runtime {
     StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}} : gatherInputs(0, cmd.time);
     StepOutputs out;
     server_->initialize(in, out);
-    publishOutputs(cmd, 0, cmd.time, out);
+    return validated(cmd, 0, cmd.time, std::move(out));
   }
 
-  void advance(const protocol::StepCommand& cmd) {
+  Produced advance(const protocol::StepCommand& cmd) {
     const int32_t n = cmd.tag.step;
     // Serial: aero sees the structure's new state; parallel: both work from level n at once.
     const int32_t level = (!isStructure() && cmd.scheme == protocol::Scheme::Serial) ? n + 1 : n;
@@ -294,8 +309,8 @@ class Runtime {
     trace(name().c_str(), "inputs", n);
     StepOutputs out;
     server_->advance(StepContext{cmd.tag, cmd.time, cmd.dt, cmd.scheme}, in, out);
-    publishOutputs(cmd, n + 1, cmd.time + cmd.dt, out);
-    trace(name().c_str(), "published", n);
+    trace(name().c_str(), "computed", n);
+    return validated(cmd, n + 1, cmd.time + cmd.dt, std::move(out));
   }
 
   // Structure: coupled loads of its surfaces; aero: kinematics of the surfaces it loads.
@@ -341,8 +356,8 @@ class Runtime {
                                       i / stride, i % stride, data[i]));
   }
 
-  void publishOutputs(const protocol::StepCommand& cmd, int32_t level, double time, const StepOutputs& out) {
-    const protocol::Tag tag{epoch_, level, 0, cmd.tag.seq};
+  // Every surface present with the case's station count, every value finite.
+  Produced validated(const protocol::StepCommand& cmd, int32_t level, double time, StepOutputs out) const {
     const std::size_t stride = isStructure() ? protocol::kinematics::kStride : protocol::loads::kStride;
     for (const auto& s : entry_->surfaces()) {
       const auto it = out.surfaces.find(s);
@@ -356,15 +371,24 @@ class Runtime {
     for (std::size_t i = 0; i < out.sensors.size(); ++i)
       if (!std::isfinite(out.sensors[i]))
         throw StepFailure(fmt::format("sensor '{}' at step {} is {}", channels_[i].name, level, out.sensors[i]));
+    return Produced{protocol::Tag{epoch_, level, 0, cmd.tag.seq}, time, std::move(out)};
+  }
+
+  void publishSurfaces(const Produced& p) {
     for (const auto& s : entry_->surfaces()) {
-      const protocol::SurfaceView sample{s, name(), tag, time, out.surfaces.at(s)};
+      const protocol::SurfaceView sample{s, name(), p.tag, p.time, p.outputs.surfaces.at(s)};
       if (isStructure())
         protocol::publishKinematics(*kinematics_writer_, sample);
       else
         protocol::publishLoads(*loads_writer_, sample);
     }
-    if (!channels_.empty())
-      protocol::publish(signal_writer_, protocol::SignalSample{name(), protocol::ChannelKind::Sensor, tag, time, out.sensors});
+    trace(name().c_str(), "published", p.tag.step - 1);
+  }
+
+  void publishSignals(const Produced& p) {
+    if (channels_.empty()) return;
+    protocol::publish(signal_writer_,
+                      protocol::SignalSample{name(), protocol::ChannelKind::Sensor, p.tag, p.time, p.outputs.sensors});
   }
 
   void report(const protocol::StepCommand& cmd, Status status, const std::string& message, double wall) {
