@@ -73,6 +73,18 @@ TEST(BadInput, DuplicateParticipantNameIsRefused) {
   EXPECT_TRUE(second.waitFor(10s));
 }
 
+TEST(BadInput, MissingParticipantIsNamedAfterTheStartupTimeout) {
+  TempDir dir("missing");
+  std::string text = oscillatorCase("SERIAL", 1e-3, 1.0, /*aero_external=*/true);
+  text.replace(text.find("startup_timeout: 20"), 19, "startup_timeout: 2");
+  writeFile(dir / "c.case", text);
+  const auto r = runSwashplate(runArgs(dir, "c.case", 60));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "did not announce themselves within 2 s: mass2")) << r.output;
+  EXPECT_TRUE(contains(r.output, "swashplate serve aero --name mass2 --domain 60")) << r.output;
+  EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "before step 0")) << "a failed run says where it stopped";
+}
+
 TEST(RunFailures, FailedReportStopsCleanlyNamingParticipantAndStep) {
   TempDir dir("failed");
   writeFile(dir / "c.case", nullCase(3, 1.0, "fail_at_step: 25"));
