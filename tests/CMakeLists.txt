@@ -14,3 +14,7 @@ include(GoogleTest)
 gtest_discover_tests(integration_tests TEST_FILTER "-*Validation*" PROPERTIES LABELS integration TIMEOUT 120)
 add_test(NAME hub_split_oscillator_dds_convergence COMMAND integration_tests --gtest_filter=OscillatorValidation.*)
 set_tests_properties(hub_split_oscillator_dds_convergence PROPERTIES LABELS "validation;integration" TIMEOUT 300)
+
+# Two hosts in network namespaces with the LAN profile, clean and with packet loss (needs root).
+add_test(NAME hub_multihost_two_hosts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost/two_hosts.sh $<TARGET_FILE:swashplate>)
+set_tests_properties(hub_multihost_two_hosts PROPERTIES LABELS "integration;multihost" SKIP_RETURN_CODE 77 TIMEOUT 120)
