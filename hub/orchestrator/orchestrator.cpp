@@ -4,6 +4,7 @@
 #include "hub/orchestrator/run_outputs.hpp"
 #include "hub/protocol/codec.hpp"
 #include "hub/protocol/inbox.hpp"
+#include "hub/runtime/node.hpp"
 #include "hub/runtime/trace.hpp"
 #include "hub/runtime/waiter.hpp"
 #include "swashplate/schema_hash.hpp"
@@ -30,15 +31,6 @@ constexpr const char* kName = "orchestrator";
 
 Clock::duration secondsToDuration(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
-}
-
-std::string roleName(casefile::Role r) {
-  switch (r) {
-    case casefile::STRUCTURE: return "structure";
-    case casefile::AERO: return "aero";
-    case casefile::CONTROL: return "control";
-    default: return "unspecified";
-  }
 }
 
 std::string jsonEscape(const std::string& s) {
@@ -72,15 +64,15 @@ class Orchestrator {
   Orchestrator(const casefile::Case& c, const OrchestratorOptions& o, runtime::SignalWatcher& s, RunMonitor* m)
       : case_(c),
         options_(o),
-        signals_(s),
         monitor_(m),
         outputs_(o.output_dir),
-        participant_(o.domain, o.profile),
-        topics_(participant_),
-        wake_(participant_),
-        waiter_(participant_),
-        announce_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
-        peers_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
+        node_(o.domain, o.profile, o.lease, s),
+        signals_(node_.signals),
+        participant_(node_.participant),
+        topics_(node_.topics),
+        waiter_(node_.waiter),
+        announce_(node_.announce),
+        peers_(node_.peers),
         config_writer_(participant_, topics_.run_config, transport::QosProfile::Latched),
         command_writer_(participant_, topics_.step_command, transport::QosProfile::Command),
         report_reader_(participant_, topics_.step_report, transport::QosProfile::Command),
@@ -97,8 +89,6 @@ class Orchestrator {
         if (p.role() == casefile::AERO && !active_aero_.count(surface.name())) active_aero_[surface.name()] = p.name();
       }
     }
-    signals_.onSignal([this](int) { wake_.trigger(); });
-    waiter_.watchGuard(wake_, [] {});
     waiter_.watch(peers_.condition(), [this] { drainPeers(); });
     waiter_.watch(report_reader_.condition(), [this] {
       report_reader_.take([this](const swashplate_StepReport& r, const dds_sample_info_t&) {
@@ -134,8 +124,6 @@ class Orchestrator {
     loads_.fence(epoch_);
     signals_in_.fence(epoch_);
   }
-
-  ~Orchestrator() { signals_.clearCallbacks(); }
 
   int run() {
     outputs_.writeFile("case.resolved.txt", options_.resolved_case);
@@ -217,7 +205,7 @@ class Orchestrator {
       case_.SerializeToCodedStream(&coded);
     }
     protocol::publish(config_writer_, protocol::RunConfig{case_.name(), epoch_, options_.case_hash, kSchemaHash, pb});
-    protocol::publish(announce_, protocol::Announcement{kName, "orchestrator", "", "", getpid(), kVersion, kSchemaHash});
+    protocol::publish(announce_, protocol::Announcement{kName, "orchestrator", "", runtime::hostName(), getpid(), kVersion, kSchemaHash});
   }
 
   Clock::time_point startupDeadline() const {
@@ -242,9 +230,9 @@ class Orchestrator {
               throw Abort{p.name(), fmt::format("participant '{}' (pid {} on {}) has schema hash {}, this run has {}: "
                                                 "refused; run the same swashplate build on every host",
                                                 p.name(), a.pid, a.host, a.schema_hash, kSchemaHash)};
-            if (a.role != roleName(p.role()))
+            if (a.role != runtime::roleName(p.role()))
               throw Abort{p.name(), fmt::format("participant '{}' serves role {}, the case gives it role {}", p.name(),
-                                                a.role, roleName(p.role()))};
+                                                a.role, runtime::roleName(p.role()))};
           }
           return missing.empty();
         },
@@ -254,7 +242,7 @@ class Orchestrator {
       for (const auto& m : missing)
         for (const auto& p : case_.participants())
           if (p.name() == m && p.launch() == casefile::EXTERNAL)
-            hint += fmt::format("; start it with `swashplate serve {} --name {} --domain {}`", roleName(p.role()), m,
+            hint += fmt::format("; start it with `swashplate serve {} --name {} --domain {}`", runtime::roleName(p.role()), m,
                                 options_.domain);
       throw Abort{"", fmt::format("participants did not announce themselves within {} s: {}{}",
                                   case_.coupling().startup_timeout(), fmt::join(missing, ", "), hint)};
@@ -283,11 +271,10 @@ class Orchestrator {
       participants += fmt::format(
           "{}    {{\"name\": \"{}\", \"role\": \"{}\", \"model\": \"{}\", \"host\": \"{}\", \"pid\": {}, "
           "\"version\": \"{}\", \"schema_hash\": \"{}\"}}",
-          participants.empty() ? "" : ",\n", jsonEscape(p.name()), roleName(p.role()), jsonEscape(p.model()),
+          participants.empty() ? "" : ",\n", jsonEscape(p.name()), runtime::roleName(p.role()), jsonEscape(p.model()),
           jsonEscape(a.host), a.pid, jsonEscape(a.version), jsonEscape(a.schema_hash));
     }
-    char host[256] = {};
-    gethostname(host, sizeof host - 1);
+    const std::string host = runtime::hostName();
     outputs_.writeFile("manifest.json",
                        fmt::format("{{\n  \"case\": \"{}\",\n  \"case_hash\": \"{}\",\n  \"schema_hash\": \"{}\",\n"
                                    "  \"version\": \"{}\",\n  \"orchestrator\": {{\"host\": \"{}\", \"pid\": {}}},\n"
@@ -483,15 +470,15 @@ class Orchestrator {
 
   const casefile::Case& case_;
   const OrchestratorOptions& options_;
-  runtime::SignalWatcher& signals_;
   RunMonitor* monitor_;
   RunOutputs outputs_;
-  transport::DomainParticipant participant_;
-  protocol::Topics topics_;
-  transport::GuardCondition wake_;
-  runtime::Waiter waiter_;
-  transport::Writer<swashplate_Participant> announce_;
-  transport::Reader<swashplate_Participant> peers_;
+  runtime::Node node_;
+  runtime::SignalWatcher& signals_;
+  const transport::DomainParticipant& participant_;
+  const protocol::Topics& topics_;
+  runtime::Waiter& waiter_;
+  const transport::Writer<swashplate_Participant>& announce_;
+  transport::Reader<swashplate_Participant>& peers_;
   transport::Writer<swashplate_RunConfig> config_writer_;
   transport::Writer<swashplate_StepCommand> command_writer_;
   transport::Reader<swashplate_StepReport> report_reader_;

@@ -4,6 +4,7 @@
 #include "hub/protocol/codec.hpp"
 #include "hub/protocol/inbox.hpp"
 #include "hub/protocol/layout.hpp"
+#include "hub/runtime/node.hpp"
 #include "hub/runtime/trace.hpp"
 #include "hub/runtime/waiter.hpp"
 #include "swashplate/schema_hash.hpp"
@@ -27,21 +28,6 @@ using protocol::Status;
 
 constexpr auto kForever = Clock::time_point::max();
 
-std::string hostName() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
-  return buf;
-}
-
-std::string roleName(casefile::Role r) {
-  switch (r) {
-    case casefile::STRUCTURE: return "structure";
-    case casefile::AERO: return "aero";
-    case casefile::CONTROL: return "control";
-    default: return "unspecified";
-  }
-}
-
 // A step cannot proceed: the message says why; the runtime reports it and carries on.
 struct StepFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -57,13 +43,13 @@ class Runtime {
   Runtime(const ServeOptions& o, const ServerFactory& f, SignalWatcher& s)
       : options_(o),
         factory_(f),
-        signals_(s),
-        participant_(o.domain, o.profile),
-        topics_(participant_),
-        wake_(participant_),
-        waiter_(participant_),
-        announce_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
-        peers_(participant_, topics_.participant, transport::QosProfile::Announcement, o.lease),
+        node_(o.domain, o.profile, o.lease, s),
+        signals_(node_.signals),
+        participant_(node_.participant),
+        topics_(node_.topics),
+        waiter_(node_.waiter),
+        announce_(node_.announce),
+        peers_(node_.peers),
         config_reader_(participant_, topics_.run_config, transport::QosProfile::Latched),
         command_reader_(participant_, topics_.step_command, transport::QosProfile::Command),
         report_writer_(participant_, topics_.step_report, transport::QosProfile::Command),
@@ -78,8 +64,6 @@ class Runtime {
     } else {
       throw std::runtime_error(fmt::format("serve: unknown role '{}'; expected structure or aero", o.role));
     }
-    signals_.onSignal([this](int) { wake_.trigger(); });
-    waiter_.watchGuard(wake_, [] {});
     waiter_.watch(peers_.condition(), [this] { drainPeers(); });
     waiter_.watch(config_reader_.condition(), [this] {
       config_reader_.take([this](const swashplate_RunConfig& c, const dds_sample_info_t&) { config_ = protocol::decode(c); });
@@ -106,8 +90,6 @@ class Runtime {
       });
     }
   }
-
-  ~Runtime() { signals_.clearCallbacks(); }
 
   int run() {
     protocol::publish(announce_, protocol::Announcement{name(), options_.role, "", hostName(), getpid(), kVersion,
@@ -182,6 +164,10 @@ class Runtime {
     } catch (const std::exception& e) {
       config_error_ = e.what();
       spdlog::error("{}: {}", name(), config_error_);
+      // The orchestrator waits for every directory before INITIALIZE; an empty one lets it get
+      // there, where this server reports FAILED with the reason instead of timing out unnamed.
+      channels_.clear();
+      protocol::publish(directory_writer_, protocol::ChannelDirectory{name(), protocol::ChannelKind::Sensor, {}});
     }
   }
 
@@ -408,13 +394,13 @@ class Runtime {
 
   const ServeOptions& options_;
   const ServerFactory& factory_;
+  Node node_;
   SignalWatcher& signals_;
-  transport::DomainParticipant participant_;
-  protocol::Topics topics_;
-  transport::GuardCondition wake_;
-  Waiter waiter_;
-  transport::Writer<swashplate_Participant> announce_;
-  transport::Reader<swashplate_Participant> peers_;
+  const transport::DomainParticipant& participant_;
+  const protocol::Topics& topics_;
+  Waiter& waiter_;
+  const transport::Writer<swashplate_Participant>& announce_;
+  transport::Reader<swashplate_Participant>& peers_;
   transport::Reader<swashplate_RunConfig> config_reader_;
   transport::Reader<swashplate_StepCommand> command_reader_;
   transport::Writer<swashplate_StepReport> report_writer_;
