@@ -1,5 +1,7 @@
 #include "adapters/models.hpp"
 
+#include "adapters/aero/strip_server.hpp"
+#include "adapters/kinematics/prescribed_rotor.hpp"
 #include "adapters/testphysics/oscillator_servers.hpp"
 #include "case.pb.h"
 
@@ -32,6 +34,9 @@ const std::vector<ModelEntry>& registry() {
        oscillatorAeroChannels},
       {casefile::STRUCTURE, "null", casefile::Participant::kNullPhysics, makeNullStructure, noChannels},
       {casefile::AERO, "null", casefile::Participant::kNullPhysics, makeNullAero, noChannels},
+      {casefile::AERO, "strip", casefile::Participant::kStripAero, makeStripAero, stripChannels},
+      {casefile::STRUCTURE, "prescribed_rotor", casefile::Participant::kPrescribedRotor, makePrescribedRotor,
+       prescribedRotorChannels},
   };
   return entries;
 }

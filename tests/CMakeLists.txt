@@ -18,3 +18,4 @@ set_tests_properties(hub_split_oscillator_dds_convergence PROPERTIES LABELS "val
 # Two hosts in network namespaces with the LAN profile, clean and with packet loss (needs root).
 add_test(NAME hub_multihost_two_hosts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost/two_hosts.sh $<TARGET_FILE:swashplate>)
 set_tests_properties(hub_multihost_two_hosts PROPERTIES LABELS "integration;multihost" SKIP_RETURN_CODE 77 TIMEOUT 120)
+add_subdirectory(strip)

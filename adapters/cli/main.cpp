@@ -1,6 +1,7 @@
 // swashplate: `run CASE`, `serve ROLE`, `check CASE`, `version`.
 #include "adapters/models.hpp"
 #include "case.pb.h"
+#include "hub/case/case_files.hpp"
 #include "hub/case/case_loader.hpp"
 #include "hub/case/case_validation.hpp"
 #include "hub/launcher/launcher.hpp"
@@ -40,6 +41,7 @@ void setUpLogging(const std::string& who, bool verbose) {
 std::optional<cases::LoadedCase> loadValid(const std::string& path) {
   try {
     auto loaded = cases::loadCase(path);
+    cases::inlineReferencedFiles(loaded);
     cases::applyDefaults(loaded.value);
     cases::requireValid(loaded, adapters::modelInfo);
     return loaded;

@@ -65,6 +65,8 @@ std::string configName(const Participant& participant) {
   switch (participant.config_case()) {
     case Participant::kOscillatorMass: return "oscillator_mass";
     case Participant::kNullPhysics: return "null_physics";
+    case Participant::kStripAero: return "strip_aero";
+    case Participant::kPrescribedRotor: return "prescribed_rotor";
     case Participant::CONFIG_NOT_SET: break;
   }
   return {};

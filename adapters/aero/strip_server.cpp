@@ -1,0 +1,475 @@
+#include "adapters/aero/strip_server.hpp"
+
+#include "case.pb.h"
+#include "hub/protocol/layout.hpp"
+#include "solvers/aero/strip/airfoil_table.hpp"
+#include "solvers/aero/strip/inflow.hpp"
+#include "solvers/aero/strip/rotor.hpp"
+#include "solvers/aero/strip/strip_surface.hpp"
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace swashplate::adapters {
+
+namespace {
+
+namespace kin = protocol::kinematics;
+namespace lds = protocol::loads;
+using Eigen::Vector3d;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+// Sample stations for the per-section channels: r/R of the first surface, and their channel tags.
+constexpr std::array<double, 4> kSampleRadii{0.25, 0.50, 0.75, 0.95};
+constexpr std::array<const char*, 4> kSampleTags{"r25", "r50", "r75", "r95"};
+constexpr double kInflowTolerance = 1e-12;  // -, on the inflow ratio: far below any output's precision
+constexpr int kMaxInflowIterations = 50;
+
+Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Vector3d read3(const double* p) { return {p[0], p[1], p[2]}; }
+
+// Everything a rotor-level sum needs from one evaluation of all surfaces.
+struct Evaluation {
+  strip::RotorPerformance performance;
+  double cs = 0.0;  // -, sum of r sin psi dC_T (Pitt-Peters forcing)
+  double cc = 0.0;  // -, sum of r cos psi dC_T
+};
+
+class StripServer final : public runtime::Server {
+ public:
+  StripServer(const casefile::Case& c, const casefile::Participant& p) : name_(p.name()) {
+    const casefile::StripAero& cfg = p.strip_aero();
+    const casefile::FlightCondition& flight = c.flight();
+    atmosphere_.density = flight.density() > 0 ? flight.density() : 1.225;
+    atmosphere_.speed_of_sound = flight.speed_of_sound() > 0 ? flight.speed_of_sound() : 340.3;
+    atmosphere_.viscosity = flight.viscosity() > 0 ? flight.viscosity() : 1.81e-5;
+    free_stream_ = vec(flight.free_stream());
+    gust_amplitude_ = vec(flight.gust().amplitude());
+    gust_start_ = flight.gust().start();
+    gust_duration_ = flight.gust().duration();
+
+    if (!casefile::StripInflow_IsValid(cfg.inflow()) || !casefile::StripUnsteady_IsValid(cfg.unsteady()))
+      fail("strip_aero.inflow or strip_aero.unsteady has an unknown enum value");
+    inflow_ = cfg.inflow() == casefile::STRIP_INFLOW_UNSPECIFIED ? casefile::UNIFORM_MOMENTUM : cfg.inflow();
+    options_.unsteady = cfg.unsteady() == casefile::WAGNER ? strip::UnsteadyModel::kWagner
+                                                           : strip::UnsteadyModel::kQuasiSteady;
+    options_.non_circulatory = !cfg.omit_apparent_mass();
+    tip_loss_ = cfg.tip_loss();
+    root_cutout_ = cfg.root_cutout();
+
+    if (!(cfg.radius() > 0.0)) fail(fmt::format("strip_aero.radius must be > 0 m, found {}", cfg.radius()));
+    // Every inflow model and every coefficient is scaled by the tip speed, so the speed is needed.
+    if (!(cfg.rotor_speed() > 0.0))
+      fail(fmt::format("strip_aero.rotor_speed must be > 0 rad/s (about +rotor_axis), found {}", cfg.rotor_speed()));
+    if (!(root_cutout_ >= 0.0 && root_cutout_ < 1.0))
+      fail(fmt::format("strip_aero.root_cutout must be in [0, 1) (r_root / R), found {}", root_cutout_));
+    disk_.radius = cfg.radius();
+    disk_.omega = cfg.rotor_speed();
+    disk_.center = vec(cfg.hub_center());
+    Vector3d axis = vec(cfg.rotor_axis());
+    if (axis.norm() == 0.0) axis = Vector3d::UnitZ();
+    disk_.axis = axis.normalized();
+    Vector3d reference = vec(cfg.azimuth_reference());
+    if (reference.norm() == 0.0) reference = Vector3d::UnitX();
+    reference -= reference.dot(disk_.axis) * disk_.axis;
+    if (reference.norm() < 1e-9) fail("strip_aero.azimuth_reference must not be parallel to rotor_axis");
+    disk_.reference = reference.normalized();
+    blades_ = cfg.blades() > 0 ? static_cast<int>(cfg.blades()) : p.surfaces_size();
+    if (p.surfaces_size() < 1) fail("model strip needs at least one surface");
+
+    for (const std::string& surface_name : p.surfaces()) {
+      const casefile::Surface* surface = nullptr;
+      for (const auto& s : c.surfaces())
+        if (s.name() == surface_name) surface = &s;
+      if (surface == nullptr) fail(fmt::format("surface '{}' is not defined in the case", surface_name));
+      std::vector<strip::StationGeometry> stations;
+      for (int k = 0; k < surface->stations_size(); ++k) {
+        const casefile::Station& st = surface->stations(k);
+        stations.push_back({st.span_start(), st.span_end(), st.chord(), st.twist_deg() * kDeg,
+                            &table(c, st.airfoil(), surface_name, k)});
+      }
+      surfaces_.push_back({surface_name, strip::StripSurface(stations, atmosphere_, options_), {}, {}});
+    }
+    // Sample stations: nearest strip mid-span to each r/R on the first surface.
+    const auto& first = surfaces_.front().surface.stations();
+    for (const double r : kSampleRadii) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < first.size(); ++i) {
+        const auto distance = [&](std::size_t j) {
+          return std::abs(0.5 * (first[j].span_start + first[j].span_end) / disk_.radius - r);
+        };
+        if (distance(i) < distance(best)) best = i;
+      }
+      samples_.push_back(best);
+    }
+    sample_inflow_.assign(samples_.size(), 0.0);
+  }
+
+  std::string model() const override { return "strip"; }
+  std::vector<protocol::Channel> sensorChannels() const override { return stripChannels(); }
+
+  void initialize(const runtime::StepInputs& in, runtime::StepOutputs& out) override {
+    evaluate(in, 0.0, out);
+  }
+
+  // The step is from the kinematics last evaluated to these: t_n -> t_n+1 in both schemes (the
+  // parallel scheme's step 0 sees kinematics(0) again, a zero step evaluated from steady flow).
+  void advance(const runtime::StepContext&, const runtime::StepInputs& in, runtime::StepOutputs& out) override {
+    evaluate(in, in.time - last_time_, out);
+  }
+
+ private:
+  struct Surface {
+    std::string name;
+    strip::StripSurface surface;
+    std::vector<strip::StationKinematics> kinematics;
+    std::vector<strip::NodeLoad> loads;
+  };
+
+  [[noreturn]] void fail(const std::string& message) const {
+    throw std::invalid_argument(fmt::format("participant '{}' (model strip): {}", name_, message));
+  }
+
+  // The parsed table of an airfoil named by a station; parse errors name the file and line.
+  const strip::AirfoilTable& table(const casefile::Case& c, const std::string& name, const std::string& surface,
+                                   int station) {
+    if (auto it = tables_.find(name); it != tables_.end()) return *it->second;
+    std::string known;
+    for (const auto& a : c.airfoils()) {
+      if (a.name() != name) {
+        known += (known.empty() ? "'" : ", '") + a.name() + "'";
+        continue;
+      }
+      if (a.content().empty())
+        fail(fmt::format("airfoil '{}' ({}) has no content: the case must be loaded by `swashplate run`, which "
+                         "reads the table files into it",
+                         name, a.path()));
+      std::istringstream text(a.content());
+      try {
+        auto parsed = std::make_unique<strip::AirfoilTable>(strip::AirfoilTable::parse(text, a.path()));
+        return *tables_.emplace(name, std::move(parsed)).first->second;
+      } catch (const std::exception& e) {
+        fail(fmt::format("airfoil '{}': {}", name, e.what()));
+      }
+    }
+    fail(fmt::format("surface '{}' station {}: airfoil '{}' is not among the case's airfoils ({})", surface, station,
+                     name, known.empty() ? std::string("none defined") : "known: " + known));
+  }
+
+  Vector3d gust(double t) const {
+    if (gust_amplitude_.isZero() || !(gust_duration_ > 0.0) || t < gust_start_ || t > gust_start_ + gust_duration_)
+      return Vector3d::Zero();
+    return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t - gust_start_) / gust_duration_)) * gust_amplitude_;
+  }
+
+  void decode(const runtime::StepInputs& in) {
+    for (Surface& s : surfaces_) {
+      const std::vector<double>& data = in.surfaces.at(s.name);
+      const std::size_t n = s.surface.stations().size();
+      if (data.size() != n * kin::kStride)
+        throw std::runtime_error(fmt::format("kinematics of surface '{}' have {} values, expected {} stations x {}",
+                                             s.name, data.size(), n, kin::kStride));
+      s.kinematics.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double* d = data.data() + i * kin::kStride;
+        strip::StationKinematics& k = s.kinematics[i];
+        k.position = read3(d + kin::kPosition);
+        const double* q = d + kin::kOrientation;
+        k.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+        const double norm = k.orientation.norm();
+        // A non-unit quaternion is a bug upstream; normalizing it silently would hide it.
+        if (!(std::abs(norm - 1.0) <= 1e-6))
+          throw std::runtime_error(fmt::format("kinematics of surface '{}' station {}: orientation quaternion has "
+                                               "norm {}, expected a unit quaternion",
+                                               s.name, i, norm));
+        k.orientation.normalize();
+        k.velocity = read3(d + kin::kVelocity);
+        k.angular_velocity = read3(d + kin::kAngularVelocity);
+        k.acceleration = read3(d + kin::kAcceleration);
+        k.angular_acceleration = read3(d + kin::kAngularAcceleration);
+      }
+    }
+  }
+
+  // Evaluates every surface from the committed states at `field` and sums the rotor loads.
+  Evaluation run(const Vector3d& wind, const strip::InducedVelocityField* field, double dt,
+                 const std::vector<strip::StripSurfaceState>& committed) {
+    std::vector<Vector3d> positions;
+    std::vector<strip::NodeLoad> loads;
+    Evaluation e;
+    const double vt = disk_.tipSpeed();
+    const double scale = atmosphere_.density * disk_.area() * vt * vt;
+    for (std::size_t j = 0; j < surfaces_.size(); ++j) {
+      Surface& s = surfaces_[j];
+      s.surface.restoreState(committed[j]);
+      const auto& results = s.surface.step(s.kinematics, wind, field, dt);
+      s.loads.resize(results.size());
+      for (std::size_t i = 0; i < results.size(); ++i) {
+        const strip::SectionResult& r = results[i];
+        strip::NodeLoad load{r.loads.force, r.loads.torque};
+        if (tip_loss_) {
+          // Prandtl: the circulatory lift of a finite number of blades falls to zero at the tip.
+          double radius = 0.0, psi = 0.0;
+          disk_.polar(s.kinematics[i].position, radius, psi);
+          const double f = strip::prandtlLossFactor(blades_, radius, root_cutout_, inflowAngle(s, i, wind, field));
+          const Vector3d lift_direction = r.flow.flow_direction.cross(r.flow.span_axis);
+          load.force -= (1.0 - f) * s.surface.stations()[i].width() * r.loads.lift_circulatory * lift_direction;
+        }
+        s.loads[i] = load;
+        positions.push_back(s.kinematics[i].position);
+        loads.push_back(load);
+        double radius = 0.0, psi = 0.0;
+        disk_.polar(s.kinematics[i].position, radius, psi);
+        const double dct = load.force.dot(disk_.axis) / scale;
+        e.cs += radius * std::sin(psi) * dct;
+        e.cc += radius * std::cos(psi) * dct;
+      }
+    }
+    e.performance = strip::rotorPerformance(positions, loads, disk_, atmosphere_.density);
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      const Vector3d& x = surfaces_.front().kinematics[samples_[k]].position;
+      const Vector3d air = wind + (field != nullptr ? field->velocityAt(x) : Vector3d::Zero());
+      sample_inflow_[k] = -air.dot(disk_.axis) / vt;
+    }
+    return e;
+  }
+
+  // Inflow angle at a station for the Prandtl factor: the angle of the air through the disk
+  // relative to the section's in-plane motion (atan(lambda / r) in hover).
+  double inflowAngle(const Surface& s, std::size_t i, const Vector3d& wind,
+                     const strip::InducedVelocityField* field) const {
+    const strip::StationKinematics& k = s.kinematics[i];
+    const Vector3d air = wind + (field != nullptr ? field->velocityAt(k.position) : Vector3d::Zero());
+    const Vector3d u = air - k.velocity;
+    const double through = -u.dot(disk_.axis);  // down through the disk
+    const Vector3d in_plane = u - u.dot(disk_.axis) * disk_.axis;
+    return std::atan2(through, std::max(in_plane.norm(), 1e-12));
+  }
+
+  void evaluate(const runtime::StepInputs& in, double dt, runtime::StepOutputs& out) {
+    decode(in);
+    const Vector3d wind = free_stream_ + gust(in.time);
+    const double vt = disk_.tipSpeed();
+    const double axial = wind.dot(disk_.axis);
+    const double mu_z = -axial / vt;
+    const double mu = (wind - axial * disk_.axis).norm() / vt;
+    std::vector<strip::StripSurfaceState> committed;
+    for (const Surface& s : surfaces_) committed.push_back(s.surface.saveState());
+
+    Evaluation e;
+    double mean_inflow = 0.0;
+    if (inflow_ == casefile::NO_INFLOW) {
+      e = run(wind, nullptr, dt, committed);
+    } else if (inflow_ == casefile::PITT_PETERS && dt > 0.0 && pitt_peters_ready_) {
+      e = advancePittPeters(wind, mu, mu_z, dt, committed);
+      mean_inflow = pitt_peters_state_.lambda_0;
+    } else {
+      e = momentum(wind, mu, mu_z, dt, committed);
+      mean_inflow = lambda_i_;
+      if (inflow_ == casefile::PITT_PETERS) {
+        e = steadyPittPeters(wind, mu, mu_z, dt, committed);
+        mean_inflow = pitt_peters_state_.lambda_0;
+      }
+    }
+    last_time_ = in.time;
+
+    for (const Surface& s : surfaces_) {
+      std::vector<double> data(s.loads.size() * lds::kStride);
+      for (std::size_t i = 0; i < s.loads.size(); ++i) {
+        double* d = data.data() + i * lds::kStride;
+        for (int a = 0; a < 3; ++a) {
+          d[lds::kForce + a] = s.loads[i].force[a];
+          d[lds::kMoment + a] = s.loads[i].moment[a];
+        }
+      }
+      out.surfaces[s.name] = std::move(data);
+    }
+    const auto& p = e.performance;
+    out.sensors = {p.thrust, p.torque, p.power, p.ct, p.cq, mean_inflow};
+    const auto& results = surfaces_.front().surface.results();
+    for (std::size_t k = 0; k < samples_.size(); ++k) {
+      const strip::SectionResult& r = results[samples_[k]];
+      out.sensors.insert(out.sensors.end(), {r.loads.alpha_effective / kDeg, r.flow.mach, r.loads.coefficients.cl,
+                                             r.loads.coefficients.cd, sample_inflow_[k]});
+    }
+  }
+
+  // Uniform (Glauert) or Drees inflow, consistent with this instant's thrust: secant iteration on
+  // lambda_i - C_T(lambda_i) / (2 sqrt(mu^2 + (mu_z + lambda_i)^2)), warm-started from the last step.
+  Evaluation momentum(const Vector3d& wind, double mu, double mu_z, double dt,
+                      const std::vector<strip::StripSurfaceState>& committed) {
+    Evaluation e;
+    const auto residual = [&](double li) {
+      const double lambda = mu_z + li;
+      if (inflow_ == casefile::DREES_LINEAR) {
+        const strip::LinearInflowField field(disk_, li, strip::dreesGradients(mu, lambda));
+        e = run(wind, &field, dt, committed);
+      } else {
+        const strip::UniformInflowField field(disk_, li);
+        e = run(wind, &field, dt, committed);
+      }
+      return li - e.performance.ct / (2.0 * std::max(std::hypot(mu, lambda), 1e-12));
+    };
+    double x0 = lambda_i_;
+    double r0 = residual(x0);
+    if (std::abs(r0) <= kInflowTolerance) return e;
+    double x1 = x0 + 1e-3;
+    double r1 = residual(x1);
+    inflow_converged_ = false;
+    for (int it = 0; it < kMaxInflowIterations && r1 != r0; ++it) {
+      const double x2 = x1 - r1 * (x1 - x0) / (r1 - r0);
+      x0 = x1;
+      r0 = r1;
+      x1 = x2;
+      r1 = residual(x1);
+      if (std::abs(x1 - x0) <= kInflowTolerance) {
+        inflow_converged_ = true;
+        break;
+      }
+    }
+    if (!std::isfinite(x1))
+      throw std::runtime_error(fmt::format("participant '{}': momentum inflow iteration diverged (C_T = {})", name_,
+                                           e.performance.ct));
+    if (!inflow_converged_ && !warned_) {
+      spdlog::warn("{}: momentum inflow not converged to {} in {} iterations (lambda_i = {}); continuing", name_,
+                   kInflowTolerance, kMaxInflowIterations, x1);
+      warned_ = true;
+    }
+    lambda_i_ = x1;
+    return e;
+  }
+
+  // KNOWN SOLVER ISSUE (solvers/aero/strip/inflow.cpp, not fixed here): its L matrix has the
+  // lambda_0 <- C_c coupling +15 pi/64 tan(chi/2) where the C_c = int r cos psi dC_T convention
+  // needs it negative; with both couplings positive the 0-2 block of L is indefinite once
+  // 2 cos chi / (1 + cos chi) < (15 pi/64)^2 tan^2(chi/2), i.e. wake skew chi > 77.7 deg, and the
+  // unforced inflow grows exponentially. Stop with a clear message instead of returning garbage.
+  void checkPittPetersSkew(const strip::PittPetersState& state, double mu, double mu_z) const {
+    const double lambda = mu_z + state.lambda_0;
+    const double chi = std::atan2(mu, lambda);
+    const double c = std::cos(chi);
+    const double x = std::tan(0.5 * chi);
+    const double k = 15.0 * std::numbers::pi / 64.0;
+    if (2.0 * c / (1.0 + c) - k * k * x * x <= 0.0)
+      throw std::runtime_error(fmt::format(
+          "participant '{}': Pitt-Peters inflow at wake skew angle {:.1f} deg (mu = {:.4f}, lambda = {:.4f}) is "
+          "unstable in this build (the strip solver's L matrix is indefinite above 77.7 deg; see "
+          "adapters/aero/strip_server.cpp); use inflow DREES_LINEAR or UNIFORM_MOMENTUM",
+          name_, chi / kDeg, mu, lambda));
+  }
+
+  // Pitt-Peters at rest: L^-1 {lambda} = (C_T, C_s, C_c), by fixed point from the momentum solution.
+  Evaluation steadyPittPeters(const Vector3d& wind, double mu, double mu_z, double dt,
+                              const std::vector<strip::StripSurfaceState>& committed) {
+    strip::PittPetersState state;
+    state.lambda_0 = lambda_i_;
+    Evaluation e;
+    for (int it = 0; it < kMaxInflowIterations; ++it) {
+      const strip::PittPetersField field(disk_, state);
+      e = run(wind, &field, dt, committed);
+      const Eigen::Vector3d forcing(e.performance.ct, e.cs, e.cc);
+      strip::PittPetersState next = pitt_peters_.steady(forcing, mu, mu_z, state);
+      next.forcing = forcing;
+      next.has_forcing = true;
+      const double change = std::abs(next.lambda_0 - state.lambda_0) + std::abs(next.lambda_s - state.lambda_s) +
+                            std::abs(next.lambda_c - state.lambda_c);
+      if (change <= kInflowTolerance) {
+        state = next;
+        break;
+      }
+      // Half relaxation: the plain loads/inflow map has slope about -0.6 in hover (slow, alternating).
+      next.lambda_0 = 0.5 * (next.lambda_0 + state.lambda_0);
+      next.lambda_s = 0.5 * (next.lambda_s + state.lambda_s);
+      next.lambda_c = 0.5 * (next.lambda_c + state.lambda_c);
+      state = next;
+    }
+    checkPittPetersSkew(state, mu, mu_z);
+    pitt_peters_state_ = state;
+    pitt_peters_ready_ = true;
+    return e;
+  }
+
+  // One implicit (trapezoidal) Pitt-Peters step whose forcing at t_n+1 is made consistent with
+  // the loads computed from the new states, by fixed-point iteration.
+  Evaluation advancePittPeters(const Vector3d& wind, double mu, double mu_z, double dt,
+                               const std::vector<strip::StripSurfaceState>& committed) {
+    strip::PittPetersState guess = pitt_peters_state_;
+    strip::PittPetersState next = guess;
+    Evaluation e;
+    for (int it = 0; it < kMaxInflowIterations; ++it) {
+      const strip::PittPetersField field(disk_, guess);
+      e = run(wind, &field, dt, committed);
+      next = pitt_peters_.advance(pitt_peters_state_, Eigen::Vector3d(e.performance.ct, e.cs, e.cc), mu, mu_z,
+                                  disk_.omega * dt);
+      const double change = std::abs(next.lambda_0 - guess.lambda_0) + std::abs(next.lambda_s - guess.lambda_s) +
+                            std::abs(next.lambda_c - guess.lambda_c);
+      guess = next;
+      if (change <= kInflowTolerance) break;
+    }
+    checkPittPetersSkew(next, mu, mu_z);
+    pitt_peters_state_ = next;
+    return e;
+  }
+
+  std::string name_;
+  strip::Atmosphere atmosphere_;
+  strip::SectionOptions options_;
+  strip::RotorDisk disk_;
+  int blades_ = 1;
+  bool tip_loss_ = false;
+  double root_cutout_ = 0.0;
+  casefile::StripInflow inflow_ = casefile::UNIFORM_MOMENTUM;
+  Vector3d free_stream_ = Vector3d::Zero();
+  Vector3d gust_amplitude_ = Vector3d::Zero();
+  double gust_start_ = 0.0;
+  double gust_duration_ = 0.0;
+  std::map<std::string, std::unique_ptr<strip::AirfoilTable>> tables_;  // stable addresses for StationGeometry
+  std::vector<Surface> surfaces_;
+  std::vector<std::size_t> samples_;
+  std::vector<double> sample_inflow_;
+  double lambda_i_ = 0.05;  // -, uniform/mean induced inflow, warm start of the next step
+  bool inflow_converged_ = true;
+  bool warned_ = false;  // the non-convergence warning is given once per run
+  strip::PittPetersInflow pitt_peters_;
+  strip::PittPetersState pitt_peters_state_;
+  bool pitt_peters_ready_ = false;
+  double last_time_ = 0.0;
+};
+
+}  // namespace
+
+std::vector<protocol::Channel> stripChannels() {
+  std::vector<protocol::Channel> channels{
+      {"thrust", "N", "rotor thrust along rotor_axis, all surfaces"},
+      {"torque", "N m", "shaft torque needed to hold the rotor speed (minus the aero moment about rotor_axis)"},
+      {"power", "W", "torque times rotor_speed"},
+      {"ct", "-", "thrust coefficient T / (rho pi R^2 (Omega R)^2)"},
+      {"cq", "-", "torque coefficient Q / (rho pi R^2 (Omega R)^2 R) (= C_P)"},
+      {"lambda_i", "-", "mean induced inflow ratio, positive down through the disk (0 for NO_INFLOW)"}};
+  for (std::size_t k = 0; k < kSampleTags.size(); ++k) {
+    const std::string tag = kSampleTags[k];
+    const std::string where = fmt::format("first surface, station nearest r/R = {:.2f}", kSampleRadii[k]);
+    channels.push_back({"alpha_" + tag, "deg", "effective angle of attack used in the table lookup, " + where});
+    channels.push_back({"mach_" + tag, "-", "section Mach number, " + where});
+    channels.push_back({"cl_" + tag, "-", "lift coefficient from the table, " + where});
+    channels.push_back({"cd_" + tag, "-", "drag coefficient from the table, " + where});
+    channels.push_back({"lambda_" + tag, "-",
+                        "inflow ratio (free stream + induced) down through the disk over Omega R, " + where});
+  }
+  return channels;
+}
+
+std::unique_ptr<runtime::Server> makeStripAero(const casefile::Case& c, const casefile::Participant& p) {
+  return std::make_unique<StripServer>(c, p);  // a throw becomes FAILED at INITIALIZE (runtime)
+}
+
+}  // namespace swashplate::adapters

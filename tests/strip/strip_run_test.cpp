@@ -1,0 +1,109 @@
+// The strip aero server and the prescribed-rotor player as real processes over loopback DDS
+// (`swashplate run`), on DDS domains 150..159, one per test.
+#include "tests/strip/strip_common.hpp"
+#include "tests/support/run_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace swashplate::testing {
+namespace {
+
+bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+// 1-based line of the first line of `text` containing `what`; 0 when none.
+int lineOf(const std::string& text, const std::string& what) {
+  const auto at = text.find(what);
+  if (at == std::string::npos) return 0;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+TEST(StripValidation, HoverDdsBemt) {
+  TempDir dir("strip-hover");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = runSwashplate({"run", hoverCase().string(), "--output", (dir / "out").string(), "--domain", "150", "-q"});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Csv csv = readCsv(dir / "out" / "histories.csv");
+  ASSERT_EQ(csv.rows.size(), 21u);  // levels 0..20 of 0.0005 s
+  EXPECT_EQ(csv.units[csv.column("aero.ct")], "-");
+  EXPECT_EQ(csv.units[csv.column("aero.thrust")], "N");
+  const double ct_ref = closedFormHoverCt(kHoverSigma, kHoverTheta);
+  for (const auto& row : csv.rows) {
+    const double ct = row[csv.column("aero.ct")];
+    // 0.5%: the closed form neglects the inflow angle (cos phi, atan) that the strip model keeps,
+    // and the case sums 20 midpoint strips; together about +0.1% here.
+    EXPECT_NEAR(ct / ct_ref - 1.0, 0.0, 0.005) << "time " << row[0];
+    // Uniform momentum inflow iterated every step: lambda = sqrt(CT/2) to the iteration tolerance.
+    EXPECT_NEAR(row[csv.column("aero.lambda_i")], std::sqrt(ct / 2.0), 1e-10);
+  }
+  const double ct = csv.rows.back()[csv.column("aero.ct")];
+  std::printf("[hover over DDS] CT = %.6e vs closed form %.6e (err %+.3f%%), thrust %.1f N, power %.1f W; run %.2f s\n",
+              ct, ct_ref, 100.0 * (ct / ct_ref - 1.0), csv.rows.back()[csv.column("aero.thrust")],
+              csv.rows.back()[csv.column("aero.power")], seconds);
+}
+
+TEST(StripBadInput, MissingAirfoilFileNamesFileAndLine) {
+  // A copy of the case elsewhere: its relative airfoil path no longer leads to a file.
+  TempDir dir("strip-missing");
+  const std::string text = readFile(hoverCase());
+  writeFile(dir / "hover.case", text);
+  const auto r = runSwashplate({"run", (dir / "hover.case").string(), "--output", (dir / "out").string(), "--domain",
+                                "151", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  const int line = lineOf(text, "path: \"../solvers/aero/strip/data/linear_2pi.c81\"");
+  ASSERT_GT(line, 0);
+  EXPECT_TRUE(contains(r.output, (dir / "hover.case").string() + ":" + std::to_string(line) + ":")) << r.output;
+  EXPECT_TRUE(contains(r.output, "airfoils[0].path")) << r.output;
+  EXPECT_TRUE(contains(r.output, "'../solvers/aero/strip/data/linear_2pi.c81'")) << r.output;
+  EXPECT_TRUE(contains(r.output, "No such file or directory")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out")) << "nothing may start on an invalid case";
+}
+
+TEST(StripBadInput, NonMonotonicTableStopsTheRunAtStepZero) {
+  TempDir dir("strip-table");
+  std::string table = readFile(sourceRoot() / "solvers/aero/strip/data/linear_2pi.c81");
+  const auto at = table.find("\n-170 ");
+  ASSERT_NE(at, std::string::npos);
+  table.replace(at + 1, 4, "-190");
+  writeFile(dir / "bad.c81", table);
+  std::string text = readFile(hoverCase());
+  const std::string path = "../solvers/aero/strip/data/linear_2pi.c81";
+  text.replace(text.find(path), path.size(), "bad.c81");
+  writeFile(dir / "hover.case", text);
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = runSwashplate({"run", (dir / "hover.case").string(), "--output", (dir / "out").string(), "--domain",
+                                "152", "-q"});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "'aero'")) << r.output;
+  EXPECT_TRUE(contains(r.output, "bad.c81:" + std::to_string(lineOf(table, "\n-190 ") + 1) + ": bad value '-190'"))
+      << r.output;
+  EXPECT_LT(seconds, 15.0) << "a bad table must stop the run at step 0, not after the startup timeout";
+  EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "bad.c81")) << readFile(dir / "out" / "summary.txt");
+}
+
+TEST(StripBadInput, NanInTheModelConfigIsBadInput) {
+  // No process starts: case validation rejects non-finite numbers anywhere, with the line.
+  TempDir dir("strip-nan");
+  std::string text = readFile(hoverCase());
+  text.replace(text.find("radius: 5"), 9, "radius: nan");
+  const std::string path = "../solvers/aero/strip/data/linear_2pi.c81";  // absolute from the copy
+  text.replace(text.find(path), path.size(), (sourceRoot() / "solvers/aero/strip/data/linear_2pi.c81").string());
+  writeFile(dir / "nan.case", text);
+  const auto r = runSwashplate({"run", (dir / "nan.case").string(), "--output", (dir / "out").string(), "--domain",
+                                "153", "-q"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, (dir / "nan.case").string() + ":" + std::to_string(lineOf(text, "radius: nan")) + ":"))
+      << r.output;
+  EXPECT_TRUE(contains(r.output, "participants[1].strip_aero.radius")) << r.output;
+  EXPECT_TRUE(contains(r.output, "expected a finite number, found nan")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace swashplate::testing
