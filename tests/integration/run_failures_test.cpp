@@ -69,8 +69,8 @@ TEST(BadInput, DuplicateParticipantNameIsRefused) {
   const auto r = runSwashplate(runArgs(dir, "c.case", 53));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "two processes announce the participant name 'mass2'")) << r.output;
-  EXPECT_TRUE(first.waitFor(10s));
-  EXPECT_TRUE(second.waitFor(10s));
+  // The servers are daemons: one that had not yet matched the refused run's endpoints keeps
+  // waiting for a run; the ChildProcess destructors stop them.
 }
 
 TEST(BadInput, MissingParticipantIsNamedAfterTheStartupTimeout) {
