@@ -6,6 +6,7 @@
 #include "hub/case/case_validation.hpp"
 #include "hub/launcher/launcher.hpp"
 #include "hub/orchestrator/orchestrator.hpp"
+#include "hub/runtime/node.hpp"
 #include "hub/runtime/participant_runtime.hpp"
 #include "swashplate/schema_hash.hpp"
 
@@ -74,8 +75,7 @@ int runCase(const std::string& path, const std::string& output, std::optional<ui
   const std::string exe = selfExe();
   for (const auto& p : c.participants()) {
     if (p.launch() == casefile::EXTERNAL) continue;
-    const std::string role = p.role() == casefile::STRUCTURE ? "structure" : p.role() == casefile::AERO ? "aero" : "control";
-    servers.push_back({p.name(), {exe, "serve", role, "--name", p.name(), "--domain", std::to_string(domain),
+    servers.push_back({p.name(), {exe, "serve", runtime::roleName(p.role()), "--name", p.name(), "--domain", std::to_string(domain),
                                   "--dds-profile", profile, "--lease-ms", std::to_string(lease.count()),
                                   "--config-timeout", "60"}});
   }
