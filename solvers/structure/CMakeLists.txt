@@ -16,7 +16,9 @@ add_library(swashplate_structure STATIC
   beam_element.cpp
   structural_model.cpp
   static_solver.cpp
-  modal_analysis.cpp)
+  modal_analysis.cpp
+  inertia.cpp
+  dynamic_solver.cpp)
 target_include_directories(swashplate_structure PUBLIC ${SWASHPLATE_SOURCE_DIR})
 # SuiteSparse headers stay private: only sparse_solver.cpp includes them.
 target_include_directories(swashplate_structure SYSTEM PRIVATE ${SWASHPLATE_SUITESPARSE_PARENT_DIR})
@@ -27,3 +29,7 @@ target_link_libraries(swashplate_structure
           ${SWASHPLATE_COLAMD_LIBRARY} ${SWASHPLATE_BTF_LIBRARY} ${SWASHPLATE_SUITESPARSECONFIG_LIBRARY})
 
 add_subdirectory(tests)
+
+# Reference-blade benchmark (own main, not a test): see bench/structure_bench.cpp.
+add_executable(structure_bench bench/structure_bench.cpp)
+target_link_libraries(structure_bench PRIVATE swashplate_structure swashplate_warnings)

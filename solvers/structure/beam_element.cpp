@@ -1,5 +1,7 @@
 #include "solvers/structure/beam_element.hpp"
 
+#include "solvers/structure/inertia.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -138,9 +140,26 @@ void BeamElement<N>::pointKinematics(const States& s, const ElementKinematics& e
 
 template <int N>
 void BeamElement<N>::internalForces(const States& s, VecE& f) const {
-  f.setZero();
   ElementKinematics ek;
   elementKinematics(s, ek);
+  internalForcesWith(s, ek, f);
+}
+
+template <int N>
+double BeamElement<N>::internalAndInertialForces(const States& s, const NodeVectors& vel,
+                                                 const NodeVectors& acc, const Vec3& gravity, VecE& f,
+                                                 VecE& fInternal) const {
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  internalForcesWith(s, ek, fInternal);
+  const double kinetic = inertialForcesWith(s, ek, vel, acc, gravity, 0.0, 0.0, f, nullptr);
+  f += fInternal;
+  return kinetic;
+}
+
+template <int N>
+void BeamElement<N>::internalForcesWith(const States& s, const ElementKinematics& ek, VecE& f) const {
+  f.setZero();
   PointKinematics pk;
   for (const GaussPoint& gp : stiffnessPoints_) {
     pointKinematics(s, ek, gp, true, pk);
@@ -188,35 +207,53 @@ std::array<Vec6, N - 1> BeamElement<N>::strains(const States& s) const {
 
 template <int N>
 void BeamElement<N>::tangentStiffness(const States& s, MatE& k, VecE& f) const {
-  // Central differences along the Newton update itself (x + h e_k, exp(h e_k) R), so the result
-  // is exactly the Jacobian Newton needs, including its non-symmetry away from equilibrium.
-  // Step sizes balance truncation O(h^2) against round-off O(eps/h): relative error ~1e-10.
+  // Translational columns are analytic: positions enter only through x' (linear), while the
+  // variation maps g, h and the rotations do not depend on them:
+  //   d n = R C_GG R^T dx',  d m = R C_KG R^T dx',  d(n x x') = -skew(x') dn + skew(n) dx'.
+  // Rotational columns are central differences along the Newton update itself (exp(h e_k) R), so
+  // they are exactly the Jacobian Newton needs; step 1e-6 balances truncation O(h^2) against
+  // round-off O(eps/h): relative error ~1e-10.
+  f.setZero();
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  PointKinematics pk;
+  for (int j = 0; j < N; ++j) k.template middleCols<3>(6 * j).setZero();
+  for (const GaussPoint& gp : stiffnessPoints_) {
+    pointKinematics(s, ek, gp, true, pk);
+    Vec6 strain;
+    strain << pk.gamma - gp.gamma0, pk.kappa - gp.kappa0;
+    const Vec6 stress = section_.stiffness * strain;
+    const Vec3 n = pk.rotation * stress.head<3>();
+    const Vec3 m = pk.rotation * stress.tail<3>();
+    const Vec3 nx = n.cross(pk.dx);
+    const Mat3 cnn = pk.rotation * section_.stiffness.template block<3, 3>(0, 0) * pk.rotation.transpose();
+    const Mat3 cmn = pk.rotation * section_.stiffness.template block<3, 3>(3, 0) * pk.rotation.transpose();
+    const Mat3 rot = -skew(pk.dx) * cnn + skew(n);  // d(n x x')/dx'
+    for (int i = 0; i < N; ++i) {
+      f.template segment<3>(6 * i) += gp.weight * gp.dshape[i] * n;
+      f.template segment<3>(6 * i + 3) += gp.weight * (pk.g[i].transpose() * nx + pk.h[i].transpose() * m);
+      const Mat3 rowRot = pk.g[i].transpose() * rot + pk.h[i].transpose() * cmn;
+      for (int j = 0; j < N; ++j) {
+        const double wj = gp.weight * gp.dshape[j];
+        k.template block<3, 3>(6 * i, 6 * j) += (wj * gp.dshape[i]) * cnn;
+        k.template block<3, 3>(6 * i + 3, 6 * j) += wj * rowRot;
+      }
+    }
+  }
   constexpr double kRotationStep = 1e-6;
-  const double translationStep = 1e-6 * length_;
-  internalForces(s, f);
   States p = s;
   VecE fp;
   VecE fm;
   for (int node = 0; node < N; ++node) {
-    for (int c = 0; c < 6; ++c) {
-      const bool rot = c >= 3;
-      const double h = rot ? kRotationStep : translationStep;
+    for (int c = 0; c < 3; ++c) {
       Vec3 e = Vec3::Zero();
-      e(c % 3) = h;
-      if (rot) {
-        p[node].rotation = expMap(e) * s[node].rotation;
-      } else {
-        p[node].position = s[node].position + e;
-      }
+      e(c) = kRotationStep;
+      p[node].rotation = expMap(e) * s[node].rotation;
       internalForces(p, fp);
-      if (rot) {
-        p[node].rotation = expMap(-e) * s[node].rotation;
-      } else {
-        p[node].position = s[node].position - e;
-      }
+      p[node].rotation = expMap(-e) * s[node].rotation;
       internalForces(p, fm);
       p[node] = s[node];
-      k.col(6 * node + c) = (fp - fm) / (2.0 * h);
+      k.col(6 * node + 3 + c) = (fp - fm) / (2.0 * kRotationStep);
     }
   }
 }
@@ -259,6 +296,46 @@ void BeamElement<N>::centrifugalLoad(const States& s, const Vec3& omega, VecE& f
       }
     }
   }
+}
+
+template <int N>
+double BeamElement<N>::inertialForces(const States& s, const NodeVectors& vel, const NodeVectors& acc,
+                                      const Vec3& gravity, double massFactor, double dampingFactor,
+                                      VecE& f, MatE* iteration) const {
+  ElementKinematics ek;
+  elementKinematics(s, ek);
+  return inertialForcesWith(s, ek, vel, acc, gravity, massFactor, dampingFactor, f, iteration);
+}
+
+template <int N>
+double BeamElement<N>::inertialForcesWith(const States& s, const ElementKinematics& ek, const NodeVectors& vel,
+                                          const NodeVectors& acc, const Vec3& gravity, double massFactor,
+                                          double dampingFactor, VecE& f, MatE* iteration) const {
+  f.setZero();
+  if (iteration != nullptr) iteration->setZero();
+  PointKinematics pk;
+  PointInertia pi;
+  double kinetic = 0.0;
+  for (const GaussPoint& gp : massPoints_) {
+    pointKinematics(s, ek, gp, false, pk);
+    Vec6 v = Vec6::Zero();
+    Vec6 a = Vec6::Zero();
+    for (int i = 0; i < N; ++i) {
+      v += gp.shape[i] * vel[i];
+      a += gp.shape[i] * acc[i];
+    }
+    pointInertia(section_.mass, pk.rotation, v, a, gravity, iteration != nullptr, pi);
+    kinetic += gp.weight * pi.kineticEnergy;
+    for (int i = 0; i < N; ++i) f.template segment<6>(6 * i) += gp.weight * gp.shape[i] * pi.force;
+    if (iteration == nullptr) continue;
+    const Mat6 point = massFactor * pi.mass + dampingFactor * pi.gyroscopic + pi.stiffness;
+    for (int j = 0; j < N; ++j) {
+      for (int i = 0; i < N; ++i) {
+        iteration->template block<6, 6>(6 * i, 6 * j) += (gp.weight * gp.shape[i] * gp.shape[j]) * point;
+      }
+    }
+  }
+  return kinetic;
 }
 
 template class BeamElement<2>;

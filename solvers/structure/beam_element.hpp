@@ -19,9 +19,10 @@
 // conjugates (spatial forces and moments).
 //
 // The internal force vector is analytic (exact variation through the reference rotation and the
-// log maps). The tangent stiffness is a CENTRAL FINITE DIFFERENCE of that analytic residual along
-// the same multiplicative update (see tangentStiffness): it is the consistent linearization to
-// O(h^2) and is tested against the residual and against the strain energy.
+// log maps). The tangent stiffness is analytic in its translational columns and a CENTRAL FINITE
+// DIFFERENCE of the analytic residual along the multiplicative update in its rotational columns
+// (see tangentStiffness): the consistent linearization to O(h^2), tested against the residual
+// and against the strain energy.
 #include "solvers/structure/rotation.hpp"
 
 #include <array>
@@ -73,7 +74,7 @@ class BeamElement {
   // Internal (elastic) forces conjugate to [dx, dtheta] per node.
   void internalForces(const States& s, VecE& f) const;
   double strainEnergy(const States& s) const;
-  // Tangent stiffness d f / d q (finite difference of internalForces, see header comment) and f.
+  // Tangent stiffness d f / d q (translations analytic, rotations by finite differences) and f.
   void tangentStiffness(const States& s, MatE& k, VecE& f) const;
   // Sectional strains [Gamma; kappa] (material) at the stiffness Gauss points.
   std::array<Vec6, N - 1> strains(const States& s) const;
@@ -81,6 +82,22 @@ class BeamElement {
   // Consistent mass matrix linearized about state s (velocities v = sum N_i v_i, spatial angular
   // velocities through the exact variation map of the interpolation).
   void massMatrix(const States& s, MatE& m) const;
+
+  // Inertial forces (including gravity, as a -> a - g) for nodal SPATIAL velocities [v; w] and
+  // accelerations. Velocities, accelerations and the virtual displacements of the inertial work
+  // are interpolated with the shape functions (as BeamDyn does); the sectional mass is oriented
+  // by the objectively interpolated rotation. f = f_inertial; when `iteration` is non-null it
+  // receives massFactor * M + dampingFactor * G + K_inertial (the inertial part of the
+  // generalized-alpha iteration matrix). Returns the kinetic energy.
+  using NodeVectors = std::array<Vec6, N>;
+  double inertialForces(const States& s, const NodeVectors& vel, const NodeVectors& acc,
+                        const Vec3& gravity, double massFactor, double dampingFactor, VecE& f,
+                        MatE* iteration) const;
+  // Residual-only fast path: internal plus inertial forces sharing one evaluation of the element
+  // kinematics (the logs and exps of the nodal rotations), as the modified-Newton loop needs.
+  // Returns the kinetic energy; fInternal receives the internal part alone (for norms).
+  double internalAndInertialForces(const States& s, const NodeVectors& vel, const NodeVectors& acc,
+                                   const Vec3& gravity, VecE& f, VecE& fInternal) const;
 
   // Steady centrifugal load in a frame rotating at constant omega (spatial), from the
   // translational sectional mass m (no offset): f_ext = -int N_i m omega x (omega x x) ds.
@@ -110,6 +127,10 @@ class BeamElement {
   void pointKinematics(const States& s, const ElementKinematics& ek, const GaussPoint& gp,
                        bool variations, PointKinematics& pk) const;
   static GaussPoint makePoint(double xi, double w, const States& ref);
+  void internalForcesWith(const States& s, const ElementKinematics& ek, VecE& f) const;
+  double inertialForcesWith(const States& s, const ElementKinematics& ek, const NodeVectors& vel,
+                            const NodeVectors& acc, const Vec3& gravity, double massFactor,
+                            double dampingFactor, VecE& f, MatE* iteration) const;
   void setInitialStrains(GaussPoint& gp, const States& ref) const;
 
   std::array<int, N> nodes_;

@@ -7,6 +7,9 @@
 namespace swashplate::structure {
 
 ModalResult modalAnalysis(const StructuralModel& model, double loadFactor) {
+  if (model.multiplierCount() > 0) {
+    throw std::invalid_argument("modalAnalysis: joints (Lagrange multipliers) are not supported yet");
+  }
   Eigen::VectorXd residual;
   CscMatrix jac = model.jacobianPattern();
   model.assemble(loadFactor, residual, jac);

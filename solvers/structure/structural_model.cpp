@@ -53,6 +53,176 @@ void StructuralModel::addPointLoad(const PointLoad& load) {
   loads_.push_back(load);
 }
 
+void StructuralModel::prescribeNodeRotation(int node, const Vec3& axis, const TimeFunction& phi) {
+  requireNotFinalized(finalized_);
+  clamped_.at(static_cast<std::size_t>(node)) = true;
+  prescribed_.push_back({node, axis.normalized(), phi});
+}
+
+int StructuralModel::addRigidBody(const RigidBody& body) {
+  requireNotFinalized(finalized_);
+  if (body.node < 0 || body.node >= nodeCount()) throw std::out_of_range("RigidBody: bad node");
+  if (!(body.mass >= 0.0)) throw std::invalid_argument("RigidBody: negative mass");
+  bodies_.push_back(body);
+  return static_cast<int>(bodies_.size()) - 1;
+}
+
+int StructuralModel::addJoint(const JointSpec& spec) {
+  requireNotFinalized(finalized_);
+  if (spec.nodeB < 0 || spec.nodeB >= nodeCount() || spec.nodeA < -1 || spec.nodeA >= nodeCount() ||
+      spec.nodeA == spec.nodeB) {
+    throw std::out_of_range("Joint: bad node (A may be -1 for the ground, B must be a node, A != B)");
+  }
+  if (spec.driver && spec.type != JointType::Revolute) {
+    throw std::invalid_argument("Joint: only a revolute joint can be driven");
+  }
+  JointData j;
+  j.spec = spec;
+  j.equations = spec.type == JointType::Spherical ? 3
+                : spec.type == JointType::Clamp   ? 6
+                : spec.driver                     ? 6
+                                                  : 5;
+  j.firstMultiplier = multiplierCount_;
+  multiplierCount_ += j.equations;
+  const NodeState a = spec.nodeA >= 0 ? reference_[static_cast<std::size_t>(spec.nodeA)] : NodeState{};
+  const NodeState& b = reference_[static_cast<std::size_t>(spec.nodeB)];
+  j.offset = a.rotation.transpose() * (b.position - a.position);
+  j.c0 = a.rotation.transpose() * b.rotation;
+  if (spec.type == JointType::Revolute) {
+    if (!(spec.axis.norm() > 0.0)) throw std::invalid_argument("Joint: zero revolute axis");
+    j.n = spec.axis.normalized();
+    // Any right-handed pair normal to n: the angle origin is the reference configuration.
+    const Vec3 helper = std::abs(j.n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    j.t1 = j.n.cross(helper).normalized();
+    j.t2 = j.n.cross(j.t1);
+  }
+  joints_.push_back(j);
+  return static_cast<int>(joints_.size()) - 1;
+}
+
+NodeState StructuralModel::nodeOrGround(int node) const {
+  return node >= 0 ? state_[static_cast<std::size_t>(node)] : NodeState{};
+}
+
+void StructuralModel::setTime(double t) {
+  time_ = t;
+  for (const auto& p : prescribed_) {
+    const auto n = static_cast<std::size_t>(p.node);
+    state_[n].position = reference_[n].position;
+    state_[n].rotation = expMap(p.phi.value(t) * p.axis) * reference_[n].rotation;
+    velocity_[n] << Vec3::Zero(), p.phi.rate(t) * p.axis;
+    acceleration_[n] << Vec3::Zero(), p.phi.acceleration(t) * p.axis;
+  }
+}
+
+double StructuralModel::rawJointAngle(const JointData& j) const {
+  const NodeState a = nodeOrGround(j.spec.nodeA);
+  const NodeState& b = state_[static_cast<std::size_t>(j.spec.nodeB)];
+  const Mat3 x = a.rotation.transpose() * b.rotation * j.c0.transpose();
+  const Vec3 t1 = x * j.t1;
+  return std::atan2(j.t2.dot(t1), j.t1.dot(t1));
+}
+
+double StructuralModel::jointAngle(int joint) const {
+  return joints_.at(static_cast<std::size_t>(joint)).angle;
+}
+
+void StructuralModel::updateJointAngles() {
+  constexpr double kTwoPi = 6.283185307179586;
+  for (auto& j : joints_) {
+    if (j.spec.type != JointType::Revolute) continue;
+    const double raw = rawJointAngle(j);
+    // Unwrap: the step never turns a joint by half a revolution.
+    j.angle += std::remainder(raw - j.angle, kTwoPi);
+  }
+}
+
+void StructuralModel::jointTerms(const JointData& j, bool tangent, Vec18& r, Mat18& k) const {
+  r.setZero();
+  if (tangent) k.setZero();
+  const double s = constraintScale_;
+  const NodeState a = nodeOrGround(j.spec.nodeA);
+  const NodeState& b = state_[static_cast<std::size_t>(j.spec.nodeB)];
+  const Eigen::Ref<const Eigen::VectorXd> lam = lambda_.segment(j.firstMultiplier, j.equations);
+  // Position: Phi = x_B - x_A - R_A d; dPhi = dx_B - dx_A + skew(R_A d) dtheta_A.
+  const Vec3 rd = a.rotation * j.offset;
+  const Vec3 lp = lam.head<3>();
+  r.segment<3>(12) = s * (b.position - a.position - rd);
+  r.segment<3>(0) = -s * lp;
+  r.segment<3>(3) = s * lp.cross(rd);
+  r.segment<3>(6) = s * lp;
+  if (tangent) {
+    const Mat3 srd = skew(rd);
+    k.block<3, 3>(12, 0) = -s * Mat3::Identity();
+    k.block<3, 3>(12, 3) = s * srd;
+    k.block<3, 3>(12, 6) = s * Mat3::Identity();
+    k.block<3, 3>(0, 12) = -s * Mat3::Identity();
+    k.block<3, 3>(3, 12) = -s * srd;
+    k.block<3, 3>(6, 12) = s * Mat3::Identity();
+    k.block<3, 3>(3, 3) += -s * skew(lp) * srd;
+  }
+  const bool fullRotation = j.spec.type == JointType::Clamp ||
+                            (j.spec.type == JointType::Revolute && j.spec.driver.has_value());
+  if (fullRotation) {
+    // P = exp(-phi n) R_A^T R_B C0^T; dP P^T = skew(G^T (dtheta_B - dtheta_A)), G = R_A exp(phi n).
+    const double phi = j.spec.driver ? j.spec.driver->value(time_) : 0.0;
+    const Mat3 e = expMap(phi * j.n);
+    const Mat3 g = a.rotation * e;
+    const Vec3 lr = lam.tail<3>();
+    const Vec3 glr = g * lr;
+    const Vec3 phiR = logMap(e.transpose() * a.rotation.transpose() * b.rotation * j.c0.transpose());
+    r.segment<3>(15) = s * phiR;
+    // Reactions use B = G^T (exact on the constraint manifold, where they act at convergence);
+    // the constraint rows use the exact derivative T(Phi)^-1 G^T so Newton converges
+    // quadratically from off the manifold too.
+    r.segment<3>(3) += -s * glr;
+    r.segment<3>(9) += s * glr;
+    if (tangent) {
+      const Mat3 bt = tangentOperatorInverse(phiR) * g.transpose();
+      k.block<3, 3>(15, 3) = -s * bt;
+      k.block<3, 3>(15, 9) = s * bt;
+      k.block<3, 3>(3, 15) = -s * g;
+      k.block<3, 3>(9, 15) = s * g;
+      // G rotates with node A: d(G lambda) = -skew(G lambda) dtheta_A.
+      k.block<3, 3>(3, 3) += s * skew(glr);
+      k.block<3, 3>(9, 3) += -s * skew(glr);
+    }
+  } else if (j.spec.type == JointType::Revolute) {
+    const Vec3 bn = b.rotation * (j.c0.transpose() * j.n);
+    const Vec3 tk[2] = {a.rotation * j.t1, a.rotation * j.t2};
+    for (int q = 0; q < 2; ++q) {
+      const Vec3 c = tk[q].cross(bn);
+      const double l = lam(3 + q);
+      r(15 + q) = s * tk[q].dot(bn);
+      r.segment<3>(3) += s * l * c;
+      r.segment<3>(9) -= s * l * c;
+      if (tangent) {
+        k.block<1, 3>(15 + q, 3) = s * c.transpose();
+        k.block<1, 3>(15 + q, 9) = -s * c.transpose();
+        k.block<3, 1>(3, 15 + q) = s * c;
+        k.block<3, 1>(9, 15 + q) = -s * c;
+        const Mat3 da = skew(bn) * skew(tk[q]);   // d(t x b)/dtheta_A
+        const Mat3 db = -skew(tk[q]) * skew(bn);  // d(t x b)/dtheta_B
+        k.block<3, 3>(3, 3) += s * l * da;
+        k.block<3, 3>(3, 9) += s * l * db;
+        k.block<3, 3>(9, 3) -= s * l * da;
+        k.block<3, 3>(9, 9) -= s * l * db;
+      }
+    }
+  }
+}
+
+double StructuralModel::constraintViolation() const {
+  double worst = 0.0;
+  Vec18 r;
+  Mat18 k;
+  for (const auto& j : joints_) {
+    jointTerms(j, false, r, k);
+    for (int q = 0; q < j.equations; ++q) worst = std::max(worst, std::abs(r(12 + q)) / constraintScale_);
+  }
+  return worst;
+}
+
 template <int N>
 void StructuralModel::addElementPattern(const std::array<int, N>& nodes, SparsePatternBuilder& builder,
                                         std::vector<int>& entryIds) {
@@ -75,7 +245,7 @@ void StructuralModel::finalize() {
     for (std::size_t c = 0; c < 6; ++c) dofMap_[6 * n + c] = freeDofs_++;
   }
   if (freeDofs_ == 0) throw std::logic_error("StructuralModel: no free DOF");
-  SparsePatternBuilder builder(freeDofs_);
+  SparsePatternBuilder builder(freeDofs_ + multiplierCount_);
   std::vector<int> ids2;
   std::vector<int> ids3;
   std::vector<int> idsNode;
@@ -83,6 +253,23 @@ void StructuralModel::finalize() {
   for (const auto& e : beams3_) addElementPattern<3>(e.nodes(), builder, ids3);
   // Every free node gets its diagonal block, so follower loads and isolated nodes are covered.
   for (int n = 0; n < static_cast<int>(nn); ++n) addElementPattern<1>({n}, builder, idsNode);
+  // Joints: a dense 18 x 18 block over [A 6, B 6, multipliers (up to 6)].
+  std::vector<int> idsJoint;
+  for (const auto& j : joints_) {
+    std::array<int, 18> local{};
+    for (int c = 0; c < 6; ++c) {
+      local[static_cast<std::size_t>(c)] = j.spec.nodeA >= 0 ? dof(j.spec.nodeA, c) : -1;
+      local[static_cast<std::size_t>(6 + c)] = dof(j.spec.nodeB, c);
+      local[static_cast<std::size_t>(12 + c)] = c < j.equations ? freeDofs_ + j.firstMultiplier + c : -1;
+    }
+    for (int c = 0; c < 18; ++c) {
+      for (int r = 0; r < 18; ++r) {
+        const int row = local[static_cast<std::size_t>(r)];
+        const int col = local[static_cast<std::size_t>(c)];
+        idsJoint.push_back(row >= 0 && col >= 0 ? builder.add(row, col) : -1);
+      }
+    }
+  }
   std::vector<int> slotOfEntry;
   pattern_ = builder.finalize(slotOfEntry);
   auto toSlots = [&](const std::vector<int>& ids) {
@@ -95,6 +282,7 @@ void StructuralModel::finalize() {
   slots2_ = toSlots(ids2);
   slots3_ = toSlots(ids3);
   nodeSlots_ = toSlots(idsNode);
+  jointSlots_ = toSlots(idsJoint);
   Vec3 lo = reference_.front().position;
   Vec3 hi = lo;
   for (const auto& s : reference_) {
@@ -103,7 +291,11 @@ void StructuralModel::finalize() {
   }
   characteristicLength_ = std::max((hi - lo).norm(), 1e-12);
   state_ = reference_;
+  velocity_.assign(nn, Vec6::Zero());
+  acceleration_.assign(nn, Vec6::Zero());
+  lambda_.setZero(multiplierCount_);
   finalized_ = true;
+  setTime(0.0);
 }
 
 void StructuralModel::setState(const std::vector<NodeState>& s) {
@@ -118,6 +310,7 @@ void StructuralModel::applyIncrement(const Eigen::VectorXd& delta) {
     state_[n].position += delta.segment<3>(d0);
     state_[n].rotation = applySpatialIncrement(state_[n].rotation, delta.segment<3>(d0 + 3));
   }
+  if (multiplierCount_ > 0) lambda_ += delta.segment(freeDofs_, multiplierCount_);
 }
 
 template <int N>
@@ -141,7 +334,8 @@ void scatterMatrix(const Eigen::Matrix<double, 6 * N, 6 * N>& k, const int* slot
 }
 }  // namespace
 
-void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian) const {
+void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian,
+                                  double* forceNorm) const {
   for (const PointLoad& load : loads_) {
     const NodeState& s = state_[static_cast<std::size_t>(load.node)];
     const Vec3 f = loadFactor * (load.follower ? Vec3(s.rotation * load.force) : load.force);
@@ -150,6 +344,7 @@ void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, 
     if (d0 < 0) continue;  // load on a clamped node goes straight into the support
     residual.segment<3>(d0) -= f;
     residual.segment<3>(d0 + 3) -= m;
+    if (forceNorm != nullptr) *forceNorm = std::max({*forceNorm, f.lpNorm<Eigen::Infinity>(), m.lpNorm<Eigen::Infinity>()});
     if (jacobian != nullptr && load.follower) {
       // d(R F) = dtheta x (R F) = -skew(R F) dtheta, and r = -f: dr/dtheta = +skew(f).
       Mat6 k = Mat6::Zero();
@@ -160,82 +355,195 @@ void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, 
   }
 }
 
+void StructuralModel::assembleSystem(const AssemblyOptions& opt, Eigen::VectorXd& residual,
+                                     CscMatrix* jacobian, AssemblyNorms* norms) const {
+  if (!finalized_) throw std::logic_error("StructuralModel::assembleSystem before finalize()");
+  const bool rotating = omega_.squaredNorm() > 0.0 && opt.loadFactor > 0.0;
+  if (rotating && opt.inertia) {
+    throw std::logic_error("StructuralModel: dynamics are written in the inertial frame; prescribe "
+                           "the rotation instead of a rotating frame");
+  }
+  const bool tangent = jacobian != nullptr;
+  if (tangent) {
+    if (jacobian->nnz() != pattern_.nnz()) *jacobian = pattern_;
+    jacobian->setZero();
+  }
+  residual.setZero(unknownCount());
+  double forceNorm = 0.0;
+  const Vec3 omegaScaled = std::sqrt(std::max(opt.loadFactor, 0.0)) * omega_;  // centrifugal ~ lambda
+  auto beams = [&](const auto& list, const std::vector<int>& slots, auto tag) {
+    constexpr int n = decltype(tag)::value;
+    using Beam = BeamElement<n>;
+    typename Beam::MatE k;
+    typename Beam::MatE ki;
+    typename Beam::VecE f;
+    typename Beam::VecE fi;
+    typename Beam::NodeVectors vel;
+    typename Beam::NodeVectors acc;
+    for (std::size_t e = 0; e < list.size(); ++e) {
+      const Beam& beam = list[e];
+      const auto st = gather<n>(beam.nodes());
+      if (opt.inertia) {
+        for (int i = 0; i < n; ++i) {
+          const auto node = static_cast<std::size_t>(beam.nodes()[static_cast<std::size_t>(i)]);
+          vel[static_cast<std::size_t>(i)] = velocity_[node];
+          acc[static_cast<std::size_t>(i)] = acceleration_[node];
+        }
+      }
+      if (opt.inertia && !tangent && !rotating) {
+        // Residual-only dynamic pass (the modified-Newton hot path): one kinematics evaluation.
+        beam.internalAndInertialForces(st, vel, acc, gravity_, f, fi);
+        forceNorm = std::max({forceNorm, fi.template lpNorm<Eigen::Infinity>(),
+                              (f - fi).template lpNorm<Eigen::Infinity>()});
+        scatter<n>(beam.nodes(), f, residual);
+        continue;
+      }
+      if (tangent) {
+        beam.tangentStiffness(st, k, f);
+      } else {
+        beam.internalForces(st, f);
+      }
+      forceNorm = std::max(forceNorm, f.template lpNorm<Eigen::Infinity>());
+      if (tangent && opt.rotationMaps != nullptr) {
+        for (int i = 0; i < n; ++i) {
+          const Mat3& t = (*opt.rotationMaps)[static_cast<std::size_t>(beam.nodes()[static_cast<std::size_t>(i)])];
+          k.template middleCols<3>(6 * i + 3) = k.template middleCols<3>(6 * i + 3) * t;
+        }
+      }
+      if (rotating) {
+        // centrifugalLoad ADDS its load stiffness to the matrix it is given.
+        beam.centrifugalLoad(st, omegaScaled, fi, tangent ? k : ki);
+        f -= fi;
+      }
+      if (opt.inertia) {
+        beam.inertialForces(st, vel, acc, gravity_, opt.massFactor, opt.dampingFactor, fi,
+                            tangent ? &ki : nullptr);
+        forceNorm = std::max(forceNorm, fi.template lpNorm<Eigen::Infinity>());
+        f += fi;
+        if (tangent) k += ki;
+      }
+      scatter<n>(beam.nodes(), f, residual);
+      if (tangent) scatterMatrix<n>(k, &slots[static_cast<std::size_t>(36 * n * n) * e], *jacobian);
+    }
+  };
+  beams(beams2_, slots2_, std::integral_constant<int, 2>{});
+  beams(beams3_, slots3_, std::integral_constant<int, 3>{});
+  if (opt.inertia) {
+    PointInertia pi;
+    for (const RigidBody& body : bodies_) {
+      const auto node = static_cast<std::size_t>(body.node);
+      pointInertia(body.materialMass(), state_[node].rotation, velocity_[node], acceleration_[node],
+                   gravity_, tangent, pi);
+      const int d0 = dof(body.node, 0);
+      if (d0 < 0) continue;  // prescribed motion: its inertia loads the support only
+      residual.segment<6>(d0) += pi.force;
+      forceNorm = std::max(forceNorm, pi.force.lpNorm<Eigen::Infinity>());
+      if (tangent) {
+        const Mat6 k = opt.massFactor * pi.mass + opt.dampingFactor * pi.gyroscopic + pi.stiffness;
+        scatterMatrix<1>(k, &nodeSlots_[36 * node], *jacobian);
+      }
+    }
+  }
+  addExternal(opt.loadFactor, residual, jacobian, &forceNorm);
+  double constraint = 0.0;
+  if (!joints_.empty()) {
+    Vec18 r;
+    Mat18 k;
+    for (std::size_t jj = 0; jj < joints_.size(); ++jj) {
+      const JointData& j = joints_[jj];
+      jointTerms(j, tangent, r, k);
+      if (tangent && opt.rotationMaps != nullptr) {
+        for (int side = 0; side < 2; ++side) {
+          const int node = side == 0 ? j.spec.nodeA : j.spec.nodeB;
+          if (node < 0) continue;
+          const Mat3& t = (*opt.rotationMaps)[static_cast<std::size_t>(node)];
+          k.middleCols<3>(6 * side + 3) = k.middleCols<3>(6 * side + 3) * t;
+        }
+      }
+      const int ids[2] = {j.spec.nodeA, j.spec.nodeB};
+      for (int side = 0; side < 2; ++side) {
+        if (ids[side] < 0) continue;
+        for (int c = 0; c < 6; ++c) {
+          const int row = dof(ids[side], c);
+          if (row >= 0) residual(row) += r(6 * side + c);
+        }
+      }
+      forceNorm = std::max(forceNorm, r.head<12>().lpNorm<Eigen::Infinity>());
+      for (int q = 0; q < j.equations; ++q) {
+        residual(freeDofs_ + j.firstMultiplier + q) = r(12 + q);
+        constraint = std::max(constraint, std::abs(r(12 + q)) / constraintScale_);
+      }
+      if (tangent) {
+        const int* sl = &jointSlots_[324 * jj];
+        for (int c = 0; c < 18; ++c) {
+          for (int rr = 0; rr < 18; ++rr) {
+            const int slot = sl[18 * c + rr];
+            if (slot >= 0) jacobian->values[static_cast<std::size_t>(slot)] += k(rr, c);
+          }
+        }
+      }
+    }
+  }
+  if (norms != nullptr) {
+    norms->force = forceNorm;
+    norms->constraint = constraint;
+  }
+}
+
 void StructuralModel::assemble(double loadFactor, Eigen::VectorXd& residual, CscMatrix& jacobian) const {
-  if (!finalized_) throw std::logic_error("StructuralModel::assemble before finalize()");
-  if (jacobian.nnz() != pattern_.nnz()) jacobian = pattern_;
-  residual.setZero(freeDofs_);
-  jacobian.setZero();
-  const bool rotating = omega_.squaredNorm() > 0.0;
-  const Vec3 omegaScaled = std::sqrt(loadFactor) * omega_;  // centrifugal ~ omega^2 ~ lambda
-  {
-    Beam2::MatE k;
-    Beam2::VecE f;
-    Beam2::VecE fc;
-    for (std::size_t e = 0; e < beams2_.size(); ++e) {
-      const auto s = gather<2>(beams2_[e].nodes());
-      beams2_[e].tangentStiffness(s, k, f);
-      if (rotating && loadFactor > 0.0) {
-        beams2_[e].centrifugalLoad(s, omegaScaled, fc, k);
-        f -= fc;
-      }
-      scatter<2>(beams2_[e].nodes(), f, residual);
-      scatterMatrix<2>(k, &slots2_[144 * e], jacobian);
-    }
-  }
-  {
-    Beam3::MatE k;
-    Beam3::VecE f;
-    Beam3::VecE fc;
-    for (std::size_t e = 0; e < beams3_.size(); ++e) {
-      const auto s = gather<3>(beams3_[e].nodes());
-      beams3_[e].tangentStiffness(s, k, f);
-      if (rotating && loadFactor > 0.0) {
-        beams3_[e].centrifugalLoad(s, omegaScaled, fc, k);
-        f -= fc;
-      }
-      scatter<3>(beams3_[e].nodes(), f, residual);
-      scatterMatrix<3>(k, &slots3_[324 * e], jacobian);
-    }
-  }
-  addExternal(loadFactor, residual, &jacobian);
+  AssemblyOptions opt;
+  opt.loadFactor = loadFactor;
+  assembleSystem(opt, residual, &jacobian);
 }
 
 void StructuralModel::assembleResidual(double loadFactor, Eigen::VectorXd& residual) const {
-  if (!finalized_) throw std::logic_error("StructuralModel::assembleResidual before finalize()");
-  residual.setZero(freeDofs_);
-  const bool rotating = omega_.squaredNorm() > 0.0 && loadFactor > 0.0;
-  const Vec3 omegaScaled = std::sqrt(std::max(loadFactor, 0.0)) * omega_;
-  Beam2::MatE k2;
-  Beam3::MatE k3;
-  for (const auto& b : beams2_) {
-    const auto s = gather<2>(b.nodes());
-    Beam2::VecE f;
-    b.internalForces(s, f);
-    if (rotating) {
-      Beam2::VecE fc;
-      b.centrifugalLoad(s, omegaScaled, fc, k2);
-      f -= fc;
-    }
-    scatter<2>(b.nodes(), f, residual);
-  }
-  for (const auto& b : beams3_) {
-    const auto s = gather<3>(b.nodes());
-    Beam3::VecE f;
-    b.internalForces(s, f);
-    if (rotating) {
-      Beam3::VecE fc;
-      b.centrifugalLoad(s, omegaScaled, fc, k3);
-      f -= fc;
-    }
-    scatter<3>(b.nodes(), f, residual);
-  }
-  addExternal(loadFactor, residual, nullptr);
+  AssemblyOptions opt;
+  opt.loadFactor = loadFactor;
+  assembleSystem(opt, residual, nullptr);
 }
 
 Eigen::VectorXd StructuralModel::externalForces(double loadFactor) const {
-  Eigen::VectorXd r = Eigen::VectorXd::Zero(freeDofs_);
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(unknownCount());
   addExternal(loadFactor, r, nullptr);
   return -r;
+}
+
+double StructuralModel::kineticEnergy() const {
+  double t = 0.0;
+  auto beams = [&](const auto& list, auto tag) {
+    constexpr int n = decltype(tag)::value;
+    using Beam = BeamElement<n>;
+    typename Beam::VecE f;
+    typename Beam::NodeVectors vel;
+    typename Beam::NodeVectors acc;
+    for (const Beam& beam : list) {
+      for (int i = 0; i < n; ++i) {
+        const auto node = static_cast<std::size_t>(beam.nodes()[static_cast<std::size_t>(i)]);
+        vel[static_cast<std::size_t>(i)] = velocity_[node];
+        acc[static_cast<std::size_t>(i)] = Vec6::Zero();
+      }
+      t += beam.inertialForces(gather<n>(beam.nodes()), vel, acc, Vec3::Zero(), 0.0, 0.0, f, nullptr);
+    }
+  };
+  beams(beams2_, std::integral_constant<int, 2>{});
+  beams(beams3_, std::integral_constant<int, 3>{});
+  PointInertia pi;
+  for (const RigidBody& body : bodies_) {
+    const auto node = static_cast<std::size_t>(body.node);
+    pointInertia(body.materialMass(), state_[node].rotation, velocity_[node], Vec6::Zero(), Vec3::Zero(),
+                 false, pi);
+    t += pi.kineticEnergy;
+  }
+  return t;
+}
+
+double StructuralModel::rigidBodyPotentialEnergy() const {
+  double v = 0.0;
+  for (const RigidBody& body : bodies_) {
+    const NodeState& s = state_[static_cast<std::size_t>(body.node)];
+    v -= body.mass * gravity_.dot(s.position + s.rotation * body.offset);
+  }
+  return v;
 }
 
 Eigen::MatrixXd StructuralModel::assembleDenseMass() const {
@@ -261,6 +569,14 @@ Eigen::MatrixXd StructuralModel::assembleDenseMass() const {
     Beam3::MatE me;
     b.massMatrix(gather<3>(b.nodes()), me);
     add(b, me);
+  }
+  PointInertia pi;
+  for (const RigidBody& body : bodies_) {
+    const int d0 = dof(body.node, 0);
+    if (d0 < 0) continue;
+    pointInertia(body.materialMass(), state_[static_cast<std::size_t>(body.node)].rotation, Vec6::Zero(),
+                 Vec6::Zero(), Vec3::Zero(), true, pi);
+    m.block<6, 6>(d0, d0) += pi.mass;
   }
   return m;
 }

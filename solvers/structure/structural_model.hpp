@@ -2,14 +2,18 @@
 // An assembly of beam elements on shared nodes, with clamps and nodal loads, and the machinery to
 // assemble its residual and sparse tangent over the free DOFs.
 //
-// Boundary conditions: a clamped node has its 6 DOFs ELIMINATED (they never enter the unknowns).
-// That keeps the Jacobian free of multiplier zero-blocks and of any scaling issue for the simple
-// ground clamp; general joints (revolute, spherical, ...) will be scaled Lagrange multipliers and
-// will extend the DOF map, not replace this.
+// Boundary conditions: a clamped node has its 6 DOFs ELIMINATED (they never enter the unknowns);
+// its rotation may follow a prescribed time function (prescribeNodeRotation). General joints
+// (joint.hpp) are scaled Lagrange multipliers appended after the node DOFs: the unknown vector is
+// [node DOFs (freeDofCount) | multipliers (multiplierCount)].
+// Rigid bodies sit on nodes; dynamic state (spatial nodal velocities and accelerations, time,
+// multipliers) lives here so elements and the integrator share one source of truth.
 //
 // Performance design: the sparsity pattern and the element -> CSC slot map are computed once
 // (finalize()); assemble() only writes values, with fixed-size element blocks, no allocation.
 #include "solvers/structure/beam_element.hpp"
+#include "solvers/structure/inertia.hpp"
+#include "solvers/structure/joint.hpp"
 #include "solvers/structure/sparse_solver.hpp"
 
 #include <Eigen/Core>
@@ -27,12 +31,42 @@ struct PointLoad {
   bool follower = false;
 };
 
+// What assembleSystem() puts in the residual and iteration matrix.
+//   static:  r = f_int - lambda f_ext (+ centrifugal of the rotating frame) + constraints
+//   dynamic: r = f_int + f_inertial(v, vdot) - f_ext + constraints, and the iteration matrix
+//            K + dampingFactor G + massFactor M (generalized-alpha: gamma', beta').
+struct AssemblyOptions {
+  double loadFactor = 1.0;
+  bool inertia = false;
+  double massFactor = 0.0;
+  double dampingFactor = 0.0;
+  // Per node, the map from the Newton unknown to the spatial rotation increment (the tangent
+  // operator T(dU) of a Lie-group integrator); multiplies the rotational columns of the
+  // configuration-dependent (stiffness and constraint) terms. Null: identity (statics).
+  const std::vector<Mat3>* rotationMaps = nullptr;
+};
+
+// Magnitudes used by the convergence tests: the largest force entry of any contribution
+// (internal, inertial, external, reactions) and the largest constraint violation.
+struct AssemblyNorms {
+  double force = 0.0;
+  double constraint = 0.0;
+};
+
 class StructuralModel {
  public:
   int addNode(const Vec3& position, const Mat3& rotation = Mat3::Identity());
   int addBeam2(const std::array<int, 2>& nodes, const BeamSection& section);
   int addBeam3(const std::array<int, 3>& nodes, const BeamSection& section);
   void clampNode(int node);
+  // A clamped node whose rotation follows exp(phi(t) axis) R_0 about a spatial axis through it
+  // (e.g. a rotor hub turning at a prescribed speed): still eliminated from the unknowns.
+  void prescribeNodeRotation(int node, const Vec3& axis, const TimeFunction& phi);
+  int addRigidBody(const RigidBody& body);
+  // Returns the joint id; its multipliers are appended after the node DOFs.
+  int addJoint(const JointSpec& joint);
+  // Uniform gravity acceleration (dynamic analyses; applied to beams and rigid bodies).
+  void setGravity(const Vec3& g) { gravity_ = g; }
   void addPointLoad(const PointLoad& load);
   void clearLoads() { loads_.clear(); }
   // Steady rotation of the frame the model is written in (centrifugal loads of the beams'
@@ -45,6 +79,10 @@ class StructuralModel {
 
   int nodeCount() const { return static_cast<int>(reference_.size()); }
   int freeDofCount() const { return freeDofs_; }
+  // Node DOFs followed by the joint multipliers: the size of residual and Jacobian.
+  int unknownCount() const { return freeDofs_ + multiplierCount_; }
+  int multiplierCount() const { return multiplierCount_; }
+  int jointCount() const { return static_cast<int>(joints_.size()); }
   // Global equation index of (node, local dof 0..5), -1 when clamped.
   int dof(int node, int local) const { return dofMap_[static_cast<std::size_t>(6 * node + local)]; }
   const std::vector<Beam2>& beams2() const { return beams2_; }
@@ -55,8 +93,38 @@ class StructuralModel {
   void setState(const std::vector<NodeState>& s);
   void resetToReference() { state_ = reference_; }
 
-  // Applies a Newton increment over the free DOFs: x += dx, R <- exp(dtheta) R.
+  // Applies a Newton increment over the unknowns: x += dx, R <- exp(dtheta) R, lambda += dl.
   void applyIncrement(const Eigen::VectorXd& delta);
+
+  // --- dynamic state (spatial nodal velocities [v; w] and accelerations), time, multipliers ---
+  // setTime moves prescribed nodes and joint drivers to time t.
+  void setTime(double t);
+  double time() const { return time_; }
+  std::vector<Vec6>& velocities() { return velocity_; }
+  const std::vector<Vec6>& velocities() const { return velocity_; }
+  std::vector<Vec6>& accelerations() { return acceleration_; }
+  const std::vector<Vec6>& accelerations() const { return acceleration_; }
+  std::vector<NodeState>& mutableState() { return state_; }
+  Eigen::VectorXd& multipliers() { return lambda_; }
+  const Eigen::VectorXd& multipliers() const { return lambda_; }
+  void setConstraintScale(double s) { constraintScale_ = s; }
+  double constraintScale() const { return constraintScale_; }
+  // Clamped (eliminated) node, fixed or with a prescribed rotation.
+  bool isPrescribed(int node) const { return dof(node, 0) < 0; }
+
+  // General assembly (see AssemblyOptions); jacobian may be null for a residual-only pass.
+  void assembleSystem(const AssemblyOptions& options, Eigen::VectorXd& residual, CscMatrix* jacobian,
+                      AssemblyNorms* norms = nullptr) const;
+  double kineticEnergy() const;
+  // Gravity potential of the rigid bodies (beams: not included).
+  double rigidBodyPotentialEnergy() const;
+  // Largest constraint violation |Phi|_inf over all joints at the current state.
+  double constraintViolation() const;
+  // Unwrapped relative rotation of a revolute joint about its axis (rad); updateJointAngles()
+  // must be called after each accepted step so the unwrapping follows many revolutions.
+  double jointAngle(int joint) const;
+  void updateJointAngles();
+  const std::vector<RigidBody>& rigidBodies() const { return bodies_; }
 
   // r = f_int(q) - lambda f_ext(q) over the free DOFs, and its Jacobian in `jacobian` (pattern from
   // finalize(): take it with jacobianPattern()).
@@ -80,7 +148,25 @@ class StructuralModel {
   template <int N>
   void scatter(const std::array<int, N>& nodes, const Eigen::Matrix<double, 6 * N, 1>& f,
                Eigen::VectorXd& residual) const;
-  void addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian) const;
+  void addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian,
+                   double* forceNorm = nullptr) const;
+  struct JointData {
+    JointSpec spec;
+    int equations = 0;
+    int firstMultiplier = 0;  // index into lambda_
+    Vec3 offset = Vec3::Zero();  // d
+    Mat3 c0 = Mat3::Identity();
+    Vec3 n = Vec3::UnitZ();
+    Vec3 t1 = Vec3::UnitX();
+    Vec3 t2 = Vec3::UnitY();
+    double angle = 0.0;  // unwrapped
+  };
+  using Vec18 = Eigen::Matrix<double, 18, 1>;
+  using Mat18 = Eigen::Matrix<double, 18, 18>;
+  // Residual (s B^T lambda; s Phi) and Jacobian of one joint over [A 6, B 6, multipliers 6].
+  void jointTerms(const JointData& j, bool tangent, Vec18& r, Mat18& k) const;
+  double rawJointAngle(const JointData& j) const;
+  NodeState nodeOrGround(int node) const;
 
   std::vector<NodeState> reference_;
   std::vector<NodeState> state_;
@@ -89,6 +175,22 @@ class StructuralModel {
   std::vector<bool> clamped_;
   std::vector<PointLoad> loads_;
   Vec3 omega_ = Vec3::Zero();
+  std::vector<RigidBody> bodies_;
+  std::vector<JointData> joints_;
+  struct PrescribedRotation {
+    int node = 0;
+    Vec3 axis = Vec3::UnitZ();
+    TimeFunction phi;
+  };
+  std::vector<PrescribedRotation> prescribed_;
+  Vec3 gravity_ = Vec3::Zero();
+  double time_ = 0.0;
+  std::vector<Vec6> velocity_;
+  std::vector<Vec6> acceleration_;
+  Eigen::VectorXd lambda_;
+  double constraintScale_ = 1.0;
+  int multiplierCount_ = 0;
+  std::vector<int> jointSlots_;  // per joint, 18 x 18 slots (column-major), -1 outside
 
   bool finalized_ = false;
   int freeDofs_ = 0;

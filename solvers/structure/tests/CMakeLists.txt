@@ -5,7 +5,8 @@ add_executable(structure_tests
   sparse_solver_test.cpp
   beam_element_test.cpp
   static_solver_test.cpp
-  validation_test.cpp)
+  validation_test.cpp
+  dynamics_test.cpp)
 target_link_libraries(structure_tests PRIVATE swashplate_structure GTest::gtest_main swashplate_warnings)
 
 include(GoogleTest)
@@ -15,5 +16,10 @@ add_test(NAME structure_rollup COMMAND structure_tests --gtest_filter=Validation
 add_test(NAME structure_cantilever_tip COMMAND structure_tests --gtest_filter=ValidationCantilever.*)
 add_test(NAME structure_cantilever_modes COMMAND structure_tests --gtest_filter=ValidationModal.*)
 add_test(NAME structure_rotating_cantilever COMMAND structure_tests --gtest_filter=ValidationRotating.*)
+add_test(NAME structure_dynamic_period COMMAND structure_tests --gtest_filter=ValidationDynamicPeriod.*)
+add_test(NAME structure_dynamic_energy COMMAND structure_tests --gtest_filter=ValidationDynamicEnergy.*)
+add_test(NAME structure_joint_drift COMMAND structure_tests --gtest_filter=ValidationJointDrift.*)
+add_test(NAME structure_flap_hinge COMMAND structure_tests --gtest_filter=ValidationFlapHinge.*)
 set_tests_properties(structure_rollup structure_cantilever_tip structure_cantilever_modes
-                     structure_rotating_cantilever PROPERTIES LABELS validation TIMEOUT 60)
+                     structure_rotating_cantilever structure_dynamic_period structure_dynamic_energy
+                     structure_joint_drift structure_flap_hinge PROPERTIES LABELS validation TIMEOUT 60)

@@ -1,0 +1,284 @@
+#include "solvers/structure/dynamic_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace swashplate::structure {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+DynamicSolver::DynamicSolver(StructuralModel& model, DynamicSolverOptions options)
+    : model_(model), options_(options), solver_(options.linearSolver) {
+  if (!(options_.rhoInf >= 0.0 && options_.rhoInf <= 1.0)) {
+    throw std::invalid_argument("DynamicSolver: rho_inf must lie in [0, 1]");
+  }
+  if (!(options_.timeStep > 0.0)) throw std::invalid_argument("DynamicSolver: time step must be > 0");
+  const double rho = options_.rhoInf;
+  alphaM_ = (2.0 * rho - 1.0) / (rho + 1.0);
+  alphaF_ = rho / (rho + 1.0);
+  gamma_ = 0.5 + alphaF_ - alphaM_;
+  beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+  const int nodes = model_.nodeCount();
+  for (int n = 0; n < nodes; ++n) {
+    if (!model_.isPrescribed(n)) freeNodes_.push_back(n);
+  }
+  jacobian_ = model_.jacobianPattern();
+  solver_.analyze(jacobian_);  // fixed pattern: one symbolic analysis for the whole run
+  const int nu = model_.unknownCount();
+  residual_.setZero(nu);
+  delta_.setZero(nu);
+  diagonalSlots_.resize(static_cast<std::size_t>(model_.freeDofCount()));
+  for (int i = 0; i < model_.freeDofCount(); ++i) diagonalSlots_[static_cast<std::size_t>(i)] = jacobian_.slot(i, i);
+  a_ = model_.accelerations();
+  du_.assign(static_cast<std::size_t>(nodes), Vec6::Zero());
+  rotationMaps_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
+  setCoefficients(options_.timeStep);
+  if (model_.multiplierCount() > 0) {
+    // Scale constraints like the iteration matrix they sit in (Bottasso, Bauchau & Cardona):
+    // the largest diagonal entry of beta' M + gamma' G + K at the initial state.
+    model_.setConstraintScale(1.0);
+    AssemblyOptions opt{1.0, true, betaPrime_, gammaPrime_};
+    model_.assembleSystem(opt, residual_, &jacobian_);
+    double d = 0.0;
+    for (const int sl : diagonalSlots_) {
+      if (sl >= 0) d = std::max(d, std::abs(jacobian_.values[static_cast<std::size_t>(sl)]));
+    }
+    model_.setConstraintScale(d > 0.0 ? d : 1.0);
+  }
+}
+
+void DynamicSolver::setCoefficients(double h) {
+  betaPrime_ = (1.0 - alphaM_) / (h * h * beta_ * (1.0 - alphaF_));
+  gammaPrime_ = gamma_ / (h * beta_);
+}
+
+void DynamicSolver::save() {
+  qSaved_ = model_.state();
+  vSaved_ = model_.velocities();
+  vdotSaved_ = model_.accelerations();
+  aSaved_ = a_;
+  lambdaSaved_ = model_.multipliers();
+  tSaved_ = model_.time();
+}
+
+void DynamicSolver::restore() {
+  model_.mutableState() = qSaved_;
+  model_.velocities() = vSaved_;
+  model_.accelerations() = vdotSaved_;
+  a_ = aSaved_;
+  model_.multipliers() = lambdaSaved_;
+  model_.setTime(tSaved_);
+}
+
+bool DynamicSolver::refreshMatrix(double h, std::string& failure) {
+  auto t0 = Clock::now();
+  for (const int n : freeNodes_) {
+    rotationMaps_[static_cast<std::size_t>(n)] = tangentOperator(du_[static_cast<std::size_t>(n)].tail<3>());
+  }
+  AssemblyOptions opt{1.0, true, betaPrime_, gammaPrime_, &rotationMaps_};
+  model_.assembleSystem(opt, residual_, &jacobian_);
+  stats_.jacobianSeconds += secondsSince(t0);
+  ++stats_.jacobianEvaluations;
+  double maxDiag = 0.0;
+  for (const int sl : diagonalSlots_) {
+    if (sl >= 0) maxDiag = std::max(maxDiag, std::abs(jacobian_.values[static_cast<std::size_t>(sl)]));
+  }
+  // Round-off level of a residual entry: eps * |S| * L with margin (stiff members, tiny motion).
+  roundOffFloor_ = 1e3 * std::numeric_limits<double>::epsilon() * maxDiag * model_.characteristicLength();
+  t0 = Clock::now();
+  try {
+    solver_.factor(jacobian_);
+  } catch (const SparseSolverError& e) {
+    stats_.factorSeconds += secondsSince(t0);
+    factoredStep_ = -1.0;
+    failure = std::string("linear solver: ") + e.what();
+    return false;
+  }
+  stats_.factorSeconds += secondsSince(t0);
+  factoredStep_ = h;
+  return true;
+}
+
+double DynamicSolver::applyCorrection(double sign) {
+  auto& q = model_.mutableState();
+  auto& v = model_.velocities();
+  auto& vdot = model_.accelerations();
+  const double length = model_.characteristicLength();
+  double inc = 0.0;
+  for (const int n : freeNodes_) {
+    const auto i = static_cast<std::size_t>(n);
+    const Vec6 d = sign * delta_.segment<6>(model_.dof(n, 0));
+    inc = std::max({inc, d.head<3>().lpNorm<Eigen::Infinity>() / length, d.tail<3>().lpNorm<Eigen::Infinity>()});
+    du_[i] += d;
+    vdot[i] += betaPrime_ * d;
+    v[i] += gammaPrime_ * d;
+    q[i].position = qSaved_[i].position + du_[i].head<3>();
+    q[i].rotation = expMap(du_[i].tail<3>()) * qSaved_[i].rotation;
+  }
+  if (model_.multiplierCount() > 0) model_.multipliers() += sign * delta_.tail(model_.multiplierCount());
+  return inc;
+}
+
+DynamicSolver::Attempt DynamicSolver::attempt(double h) {
+  Attempt at;
+  setCoefficients(h);
+  save();
+  const double t1 = tSaved_ + h;
+  model_.setTime(t1);  // prescribed nodes and joint drivers at t_n+1
+  auto& q = model_.mutableState();
+  auto& v = model_.velocities();
+  auto& vdot = model_.accelerations();
+  // Predictor: constant acceleration (vdot_n+1 = vdot_n), which is exact for steady rotation.
+  const double c1 = alphaF_ / (1.0 - alphaM_);
+  const double c2 = (1.0 - alphaF_) / (1.0 - alphaM_);
+  const double c3 = alphaM_ / (1.0 - alphaM_);
+  for (const int n : freeNodes_) {
+    const auto i = static_cast<std::size_t>(n);
+    const Vec6 a1 = (c1 + c2) * vdotSaved_[i] - c3 * aSaved_[i];
+    v[i] = vSaved_[i] + h * (1.0 - gamma_) * aSaved_[i] + h * gamma_ * a1;
+    du_[i] = h * vSaved_[i] + h * h * (0.5 - beta_) * aSaved_[i] + h * h * beta_ * a1;
+    vdot[i] = vdotSaved_[i];
+    q[i].position = qSaved_[i].position + du_[i].head<3>();
+    q[i].rotation = expMap(du_[i].tail<3>()) * qSaved_[i].rotation;
+  }
+  const int nFree = model_.freeDofCount();
+  double previousResidual = -1.0;
+  double firstResidual = -1.0;
+  bool lastIncrementFresh = false;  // was the last increment solved with a matrix at its state?
+  const AssemblyOptions opt{1.0, true, betaPrime_, gammaPrime_};
+  AssemblyNorms norms;
+  for (int it = 1; it <= options_.maxIterations + 1; ++it) {
+    auto t0 = Clock::now();
+    model_.assembleSystem(opt, residual_, nullptr, &norms);
+    stats_.residualSeconds += secondsSince(t0);
+    const double rNorm = residual_.head(nFree).lpNorm<Eigen::Infinity>();
+    if (!std::isfinite(rNorm) || !std::isfinite(norms.constraint)) {
+      at.failure = "non-finite residual";
+      restore();
+      return at;
+    }
+    const double scale = std::max({norms.force, roundOffFloor_ / options_.residualTolerance, 1e-300});
+    at.residual = rNorm / scale;
+    at.constraint = norms.constraint;
+    if (it > 1 && at.residual <= options_.residualTolerance && at.increment <= options_.incrementTolerance &&
+        at.constraint <= options_.constraintTolerance) {
+      at.converged = true;
+      break;
+    }
+    if (it > options_.maxIterations) {
+      std::ostringstream msg;
+      msg << "no convergence in " << options_.maxIterations << " iterations at t = " << t1
+          << " (h = " << h << "): scaled residual " << at.residual << ", scaled increment "
+          << at.increment << ", constraint violation " << at.constraint;
+      at.failure = msg.str();
+      restore();
+      return at;
+    }
+    if (firstResidual < 0.0) firstResidual = std::max(at.residual, 1e-300);
+    if (at.residual > options_.divergenceFactor * firstResidual) {
+      std::ostringstream msg;
+      msg << "diverging at t = " << t1 << " (h = " << h << "): scaled residual " << at.residual
+          << " at iteration " << it;
+      at.failure = msg.str();
+      restore();
+      return at;
+    }
+    // Modified Newton: when the reused matrix stops contracting the residual, the last increment
+    // is undone (it came from a stale matrix and can be far off for stiff members turning through
+    // large angles) and the matrix is refreshed at the state before it.
+    if (!options_.modifiedNewton || factoredStep_ != h) {
+      // Full Newton (or a new step size): the matrix at the current state. Assembled only after
+      // the convergence test so a converged state costs no matrix.
+      if (!refreshMatrix(h, at.failure)) {
+        restore();
+        return at;
+      }
+      ++at.jacobians;
+      lastIncrementFresh = true;
+    } else if (previousResidual > 0.0 && at.residual > options_.reuseContraction * previousResidual) {
+      // A fresh Newton increment may raise the residual on its way to convergence: keep it then.
+      if (!lastIncrementFresh) {
+        applyCorrection(-1.0);
+        at.residual = previousResidual;
+      }
+      if (!refreshMatrix(h, at.failure)) {
+        restore();
+        return at;
+      }
+      ++at.jacobians;
+      lastIncrementFresh = true;
+    } else {
+      lastIncrementFresh = false;
+    }
+    previousResidual = at.residual;
+    t0 = Clock::now();
+    delta_ = -residual_;
+    solver_.solve(delta_);
+    stats_.solveSeconds += secondsSince(t0);
+    ++at.iterations;
+    const double inc = applyCorrection(1.0);
+    at.increment = inc;
+    if (!std::isfinite(inc)) {
+      at.failure = "non-finite Newton increment";
+      restore();
+      return at;
+    }
+  }
+  for (const int n : freeNodes_) {
+    const auto i = static_cast<std::size_t>(n);
+    a_[i] = c1 * vdotSaved_[i] + c2 * vdot[i] - c3 * aSaved_[i];
+  }
+  model_.updateJointAngles();
+  return at;
+}
+
+DynamicStepReport DynamicSolver::step() {
+  DynamicStepReport rep;
+  const double nominal = options_.timeStep;
+  double remaining = nominal;
+  double sub = nominal;
+  int cuts = 0;
+  while (remaining > 1e-9 * nominal) {
+    sub = std::min(sub, remaining);
+    Attempt at = attempt(sub);
+    rep.iterations += at.iterations;
+    rep.jacobianEvaluations += at.jacobians;
+    rep.scaledResidual = at.residual;
+    rep.scaledIncrement = at.increment;
+    rep.constraintViolation = at.constraint;
+    if (at.converged) {
+      remaining -= sub;
+      continue;
+    }
+    if (++cuts > options_.maxStepCuts) {
+      std::ostringstream msg;
+      msg << "time step from t = " << model_.time() << " abandoned after " << options_.maxStepCuts
+          << " step cuts (last h = " << sub << "): " << at.failure;
+      rep.failure = msg.str();
+      rep.stepCuts = cuts - 1;
+      rep.time = model_.time();
+      stats_.stepCuts += rep.stepCuts;
+      stats_.iterations += rep.iterations;
+      return rep;
+    }
+    sub *= 0.5;
+  }
+  rep.converged = true;
+  rep.stepCuts = cuts;
+  rep.time = model_.time();
+  ++stats_.steps;
+  stats_.iterations += rep.iterations;
+  stats_.stepCuts += cuts;
+  return rep;
+}
+
+}  // namespace swashplate::structure

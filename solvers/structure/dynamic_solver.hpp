@@ -1,0 +1,135 @@
+#pragma once
+// Lie-group generalized-alpha time integration (Arnold & Bruls 2007; Bruls, Cardona & Arnold 2012)
+// with Newton iterations on the sparse KLU solver.
+//
+// Per node the unknowns live on R^3 x SO(3) with SPATIAL velocities w (R' = skew(w) R). One step
+// t_n -> t_n+1 = t_n + h solves the equations of motion at t_n+1 (forces are NOT alpha-weighted:
+// the Arnold-Bruls form) together with
+//   q_n+1 = exp(dU) q_n,  dU = h v_n + h^2 (1/2 - beta) a_n + h^2 beta a_n+1
+//   v_n+1 = v_n + h (1 - gamma) a_n + h gamma a_n+1
+//   (1 - alpha_m) a_n+1 + alpha_m a_n = (1 - alpha_f) vdot_n+1 + alpha_f vdot_n
+// with alpha_m = (2 rho - 1)/(rho + 1), alpha_f = rho/(rho + 1), gamma = 1/2 + alpha_f - alpha_m,
+// beta = (gamma + 1/2)^2 / 4: second order, unconditionally stable on linear problems, and the
+// high-frequency spectral radius is rho_inf (1: no numerical damping).
+// Newton corrects dU by delta; then vdot += beta' delta, v += gamma' delta, with
+// beta' = (1 - alpha_m)/(h^2 beta (1 - alpha_f)), gamma' = gamma/(h beta); the iteration matrix is
+// beta' M + gamma' G + K T(dU) (+ the scaled constraint Jacobian, also times T(dU)): T(dU) maps
+// delta to the spatial increment. It matters for stiff members turning fast (EA >> EI: a percent
+// of error in the axial direction swamps the bending terms). The configuration dependence of the
+// inertial forces omits T (second order).
+//
+// Convergence needs all of: |r|_inf / force scale <= residualTolerance (force scale: the largest
+// force entry of any element, load or reaction, floored at round-off), max(|dx|/L, |dtheta|) <=
+// incrementTolerance, and |Phi|_inf <= constraintTolerance. A failed step (iteration limit,
+// divergence, singular matrix, non-finite numbers) is retried from the saved state with half the
+// step, up to maxStepCuts times, and the report says why it failed.
+// Modified Newton (optional): the factorized iteration matrix is kept across iterations and steps
+// and refreshed only when the residual contracts by less than reuseContraction per iteration, or
+// the step size changed.
+#include "solvers/structure/sparse_solver.hpp"
+#include "solvers/structure/structural_model.hpp"
+
+#include <string>
+#include <vector>
+
+namespace swashplate::structure {
+
+struct DynamicSolverOptions {
+  double rhoInf = 0.6;
+  double timeStep = 1e-3;
+  int maxIterations = 20;
+  double residualTolerance = 1e-8;
+  double incrementTolerance = 1e-8;
+  double constraintTolerance = 1e-11;  // absolute, in the units of Phi (m or rad)
+  int maxStepCuts = 6;
+  double divergenceFactor = 1e6;
+  bool modifiedNewton = false;
+  double reuseContraction = 0.5;  // tuned on the reference blade (0.1: x2.9, 0.5: x3.2 real time)
+  SparseSolverOptions linearSolver{};
+};
+
+struct DynamicStepReport {
+  double time = 0.0;        // time reached
+  int iterations = 0;       // Newton iterations (all sub-steps)
+  int jacobianEvaluations = 0;
+  int stepCuts = 0;
+  double scaledResidual = 0.0;
+  double scaledIncrement = 0.0;
+  double constraintViolation = 0.0;
+  bool converged = false;
+  std::string failure;      // empty when converged
+};
+
+struct DynamicStats {
+  long steps = 0;
+  long iterations = 0;
+  long jacobianEvaluations = 0;
+  long stepCuts = 0;
+  double residualSeconds = 0.0;  // residual-only assemblies
+  double jacobianSeconds = 0.0;  // residual + iteration matrix assemblies
+  double factorSeconds = 0.0;
+  double solveSeconds = 0.0;
+};
+
+class DynamicSolver {
+ public:
+  // Takes the model's current state, velocities and accelerations (vdot_0) as initial conditions;
+  // the generalized-alpha pseudo-acceleration starts at a_0 = vdot_0.
+  DynamicSolver(StructuralModel& model, DynamicSolverOptions options);
+
+  // Advances one nominal time step (cutting it internally if Newton fails).
+  DynamicStepReport step();
+  double time() const { return model_.time(); }
+  const DynamicStats& stats() const { return stats_; }
+  const SparseLuSolver& linearSolver() const { return solver_; }
+  double constraintScale() const { return model_.constraintScale(); }
+
+ private:
+  struct Attempt {
+    bool converged = false;
+    int iterations = 0;
+    int jacobians = 0;
+    double residual = 0.0;
+    double increment = 0.0;
+    double constraint = 0.0;
+    std::string failure;
+  };
+  Attempt attempt(double h);
+  void setCoefficients(double h);
+  void save();
+  void restore();
+  bool refreshMatrix(double h, std::string& failure);
+  // Adds sign * delta_ to dU, vdot, v, the configuration and the multipliers; returns the scaled
+  // increment.
+  double applyCorrection(double sign);
+
+  StructuralModel& model_;
+  DynamicSolverOptions options_;
+  SparseLuSolver solver_;
+  CscMatrix jacobian_;
+  Eigen::VectorXd residual_;
+  Eigen::VectorXd delta_;
+  std::vector<int> freeNodes_;
+  std::vector<int> diagonalSlots_;
+  // generalized-alpha state and the saved step start
+  std::vector<Vec6> a_;
+  std::vector<Vec6> du_;
+  std::vector<Mat3> rotationMaps_;  // T(dU) per node (identity for prescribed nodes)
+  std::vector<NodeState> qSaved_;
+  std::vector<Vec6> vSaved_;
+  std::vector<Vec6> vdotSaved_;
+  std::vector<Vec6> aSaved_;
+  Eigen::VectorXd lambdaSaved_;
+  double tSaved_ = 0.0;
+  double alphaM_ = 0.0;
+  double alphaF_ = 0.0;
+  double gamma_ = 0.5;
+  double beta_ = 0.25;
+  double betaPrime_ = 0.0;
+  double gammaPrime_ = 0.0;
+  double factoredStep_ = -1.0;  // step size of the factorized matrix (<0: none)
+  double roundOffFloor_ = 0.0;
+  DynamicStats stats_;
+};
+
+}  // namespace swashplate::structure
