@@ -1,6 +1,7 @@
 #include "adapters/models.hpp"
 
 #include "adapters/aero/strip_server.hpp"
+#include "adapters/control/pd_controller.hpp"
 #include "adapters/kinematics/prescribed_rotor.hpp"
 #include "adapters/testphysics/oscillator_servers.hpp"
 #include "case.pb.h"
@@ -35,6 +36,7 @@ const std::vector<ModelEntry>& registry() {
       {casefile::STRUCTURE, "null", casefile::Participant::kNullPhysics, makeNullStructure, noChannels},
       {casefile::AERO, "null", casefile::Participant::kNullPhysics, makeNullAero, noChannels},
       {casefile::AERO, "strip", casefile::Participant::kStripAero, makeStripAero, stripChannels},
+      {casefile::CONTROL, "pd", casefile::Participant::kPdController, makePdController, pdControllerSensorChannels},
       {casefile::STRUCTURE, "prescribed_rotor", casefile::Participant::kPrescribedRotor, makePrescribedRotor,
        prescribedRotorChannels},
   };

@@ -6,14 +6,17 @@ target_compile_definitions(swashplate_test_support PRIVATE SWASHPLATE_BINARY="$<
 target_link_libraries(swashplate_test_support PUBLIC swashplate_launcher GTest::gtest fmt::fmt PRIVATE swashplate_warnings)
 add_dependencies(swashplate_test_support swashplate)
 
-add_executable(integration_tests integration/oscillator_run_test.cpp integration/run_failures_test.cpp)
+add_executable(integration_tests integration/oscillator_run_test.cpp integration/run_failures_test.cpp
+  integration/control_loop_test.cpp)
 target_link_libraries(integration_tests PRIVATE swashplate_test_support swashplate_testphysics GTest::gtest_main
-  swashplate_warnings)
+  Eigen3::Eigen swashplate_warnings)
 
 include(GoogleTest)
 gtest_discover_tests(integration_tests TEST_FILTER "-*Validation*" PROPERTIES LABELS integration TIMEOUT 120)
 add_test(NAME hub_split_oscillator_dds_convergence COMMAND integration_tests --gtest_filter=OscillatorValidation.*)
 set_tests_properties(hub_split_oscillator_dds_convergence PROPERTIES LABELS "validation;integration" TIMEOUT 300)
+add_test(NAME control_pd_closed_loop_dds COMMAND integration_tests --gtest_filter=ControlLoopValidation.*)
+set_tests_properties(control_pd_closed_loop_dds PROPERTIES LABELS "validation;integration" TIMEOUT 120)
 
 # Two hosts in network namespaces with the LAN profile, clean and with packet loss (needs root).
 add_test(NAME hub_multihost_two_hosts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost/two_hosts.sh $<TARGET_FILE:swashplate>)

@@ -128,7 +128,9 @@ int main(int argc, char** argv) {
   int64_t lease_ms = 4000, config_timeout = 0;
   uint32_t serve_domain = 0;
   auto* serve = app.add_subcommand("serve", "run a generic server daemon; it gets its case from the orchestrator");
-  serve->add_option("role", serve_options.role, "structure or aero")->required()->check(CLI::IsMember({"structure", "aero"}));
+  serve->add_option("role", serve_options.role, "structure, aero or control")
+      ->required()
+      ->check(CLI::IsMember({"structure", "aero", "control"}));
   serve->add_option("--name", serve_options.name, "participant name in the case (default: the role)");
   serve->add_option("--domain", serve_domain, "DDS domain id")->check(CLI::Range(0, 230));
   serve->add_option("--dds-profile", serve_options.profile, "loopback (default), lan, or a Cyclone DDS XML file");

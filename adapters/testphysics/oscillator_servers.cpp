@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -40,15 +41,36 @@ const std::string& singleSurface(const casefile::Case& c, const casefile::Partic
 class OscillatorStructure final : public runtime::Server {
  public:
   OscillatorStructure(const casefile::Case& c, const casefile::Participant& p)
-      : surface_(singleSurface(c, p)), mass_(massParams(p.oscillator_mass())) {}
+      : name_(p.name()),
+        surface_(singleSurface(c, p)),
+        actuator_(p.oscillator_mass().actuator()),
+        mass_(massParams(p.oscillator_mass())) {}
 
   std::string model() const override { return "oscillator_mass"; }
   std::vector<protocol::Channel> sensorChannels() const override { return oscillatorStructureChannels(); }
 
+  // The actuator channel, if any, is resolved once to (controller, index).
+  void connect(const runtime::Directories&, const runtime::Directories& actuators) override {
+    if (actuator_.empty()) return;
+    const auto dot = actuator_.find('.');
+    const auto it = dot == std::string::npos ? actuators.end() : actuators.find(actuator_.substr(0, dot));
+    if (it != actuators.end())
+      for (std::size_t i = 0; i < it->second.size(); ++i)
+        if (it->second[i].name == actuator_.substr(dot + 1)) {
+          actuator_index_ = {it->first, i};
+          return;
+        }
+    throw std::invalid_argument(
+        fmt::format("participant '{}': actuator '{}' is published by no controller of the case", name_, actuator_));
+  }
+
   void initialize(const runtime::StepInputs&, runtime::StepOutputs& out) override { write(out); }
 
+  // Zero-order hold over the step of the coupling force F(n) and of the actuator u(n).
   void advance(const runtime::StepContext& ctx, const runtime::StepInputs& in, runtime::StepOutputs& out) override {
-    mass_.setForce(in.surfaces.at(surface_)[lds::kForce]);  // zero-order hold of F(n) over the step
+    double force = in.surfaces.at(surface_)[lds::kForce];
+    if (actuator_index_) force += in.signals.at(actuator_index_->first)[actuator_index_->second];
+    mass_.setForce(force);
     mass_.advance(ctx.dt);
     write(out);
   }
@@ -65,7 +87,10 @@ class OscillatorStructure final : public runtime::Server {
     out.sensors = {s.x, s.v, s.a};
   }
 
+  std::string name_;
   std::string surface_;
+  std::string actuator_;
+  std::optional<std::pair<std::string, std::size_t>> actuator_index_;
   StructureMass mass_;
 };
 

@@ -61,15 +61,11 @@ std::string roleName(casefile::Role role) {
   }
 }
 
+// The name of the config block that is set, by reflection, so new models need no edit here.
 std::string configName(const Participant& participant) {
-  switch (participant.config_case()) {
-    case Participant::kOscillatorMass: return "oscillator_mass";
-    case Participant::kNullPhysics: return "null_physics";
-    case Participant::kStripAero: return "strip_aero";
-    case Participant::kPrescribedRotor: return "prescribed_rotor";
-    case Participant::CONFIG_NOT_SET: break;
-  }
-  return {};
+  const auto* oneof = Participant::descriptor()->FindOneofByName("config");
+  const auto* field = participant.GetReflection()->GetOneofFieldDescriptor(participant, oneof);
+  return field ? field->name() : std::string();
 }
 
 std::string indexed(std::string_view path, int index) {

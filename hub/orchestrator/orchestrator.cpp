@@ -109,8 +109,7 @@ class Orchestrator {
     waiter_.watch(signal_reader_.condition(), [this] {
       signal_reader_.take([this](const swashplate_Signals& sig, const dds_sample_info_t&) {
         auto sample = protocol::decode(sig);
-        if (sample.kind != protocol::ChannelKind::Sensor) return;
-        const std::string key = sample.producer;  // before the sample is moved
+        const std::string key = signalKey(sample.producer, sample.kind);  // before the sample is moved
         const protocol::Tag tag = sample.tag;
         signals_in_.put(key, tag, std::move(sample));
       });
@@ -118,7 +117,8 @@ class Orchestrator {
     waiter_.watch(directory_reader_.condition(), [this] {
       directory_reader_.take([this](const swashplate_ChannelDirectory& d, const dds_sample_info_t&) {
         auto dir = protocol::decode(d);
-        if (dir.kind == protocol::ChannelKind::Sensor) directories_[dir.producer] = std::move(dir);
+        const std::string key = signalKey(dir.producer, dir.kind);
+        directories_[key] = std::move(dir);
       });
     });
     loads_.fence(epoch_);
@@ -283,24 +283,36 @@ class Orchestrator {
                                    jsonEscape(host), getpid(), options_.domain, status, participants));
   }
 
+  static std::string signalKey(const std::string& producer, protocol::ChannelKind kind) {
+    return producer + (kind == protocol::ChannelKind::Actuator ? "|actuators" : "|sensors");
+  }
+
   void setUpHistories() {
+    std::vector<std::string> expected_directories;
+    for (const auto& p : case_.participants()) expected_directories.push_back(signalKey(p.name(), protocol::ChannelKind::Sensor));
+    for (const auto& p : case_.participants())
+      if (p.role() == casefile::CONTROL) expected_directories.push_back(signalKey(p.name(), protocol::ChannelKind::Actuator));
     const bool ok = waiter_.waitUntil(
         [&] {
           checkRun();
-          return std::all_of(servers_.begin(), servers_.end(), [&](const auto& s) { return directories_.count(s) != 0; });
+          return std::all_of(expected_directories.begin(), expected_directories.end(),
+                             [&](const auto& key) { return directories_.count(key) != 0; });
         },
         startupDeadline());
     if (!ok) throw Abort{"", "not every participant published its channel directory in time"};
     const auto& wanted = case_.output().channels();
     std::vector<ColumnSpec> columns{{"time", "s"}, {"step", "-"}};
-    for (const auto& producer : servers_) {
-      const auto& dir = directories_.at(producer);
-      if (!dir.channels.empty()) signal_producers_.push_back(producer);
+    // Sensors of every participant, then actuators of every controller: "participant.channel".
+    for (const auto& key : expected_directories) {
+      const auto& dir = directories_.at(key);
+      if (!dir.channels.empty()) signal_producers_.push_back(key);
       for (std::size_t i = 0; i < dir.channels.size(); ++i) {
-        const std::string full = producer + "." + dir.channels[i].name;
-        if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), full) == wanted.end()) continue;
+        const std::string full = dir.producer + "." + dir.channels[i].name;
+        if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), full) == wanted.end() &&
+            dir.kind == protocol::ChannelKind::Sensor)
+          continue;
         columns.push_back({full, dir.channels[i].unit});
-        recorded_.push_back({producer, i});
+        recorded_.push_back({key, i});
       }
     }
     outputs_.histories = CsvWriter(outputs_.directory() / "histories.csv", columns);
@@ -357,7 +369,8 @@ class Orchestrator {
       for (const auto& [surface, aero] : active_aero_)
         if (!loads_.has(surface + "|" + aero, want)) late.push_back(fmt::format("{} (loads on '{}')", aero, surface));
       for (const auto& producer : signal_producers_)
-        if (!signals_in_.has(producer, want)) late.push_back(fmt::format("{} (sensors)", producer));
+        if (!signals_in_.has(producer, want))
+          late.push_back(fmt::format("{} ({})", producer.substr(0, producer.find('|')), producer.substr(producer.find('|') + 1)));
       throw Abort{"", fmt::format("{} step {}: nothing from {} within the step deadline of {} s (a hung solver?)", what,
                                   current_step_, fmt::join(late, ", "), case_.coupling().step_deadline())};
     }

@@ -56,13 +56,36 @@ class Runtime {
         directory_writer_(participant_, topics_.channel_directory, transport::QosProfile::Latched),
         signal_writer_(participant_, topics_.signals, transport::QosProfile::StepData) {
     if (o.role == "structure") {
+      role_ = casefile::STRUCTURE;
       kinematics_writer_.emplace(participant_, topics_.kinematics, transport::QosProfile::StepData);
       coupled_reader_.emplace(participant_, topics_.coupled_loads, transport::QosProfile::StepData);
     } else if (o.role == "aero") {
+      role_ = casefile::AERO;
       kinematics_reader_.emplace(participant_, topics_.kinematics, transport::QosProfile::StepData);
       loads_writer_.emplace(participant_, topics_.loads, transport::QosProfile::StepData);
+    } else if (o.role == "control") {
+      role_ = casefile::CONTROL;
     } else {
-      throw std::runtime_error(fmt::format("serve: unknown role '{}'; expected structure or aero", o.role));
+      throw std::runtime_error(fmt::format("serve: unknown role '{}'; expected structure, aero or control", o.role));
+    }
+    // Signals in: a structure applies the controllers' actuators, a controller reads sensors.
+    if (role_ != casefile::AERO) {
+      const auto wanted = role_ == casefile::CONTROL ? protocol::ChannelKind::Sensor : protocol::ChannelKind::Actuator;
+      signal_reader_.emplace(participant_, topics_.signals, transport::QosProfile::StepData);
+      directory_reader_.emplace(participant_, topics_.channel_directory, transport::QosProfile::Latched);
+      waiter_.watch(signal_reader_->condition(), [this, wanted] {
+        signal_reader_->take([&](const swashplate_Signals& sig, const dds_sample_info_t&) {
+          auto sample = protocol::decode(sig);
+          if (sample.kind == wanted && sample.producer != name())
+            signal_inputs_.put(sample.producer, sample.tag, std::move(sample.values));
+        });
+      });
+      waiter_.watch(directory_reader_->condition(), [this, wanted] {
+        directory_reader_->take([&](const swashplate_ChannelDirectory& d, const dds_sample_info_t&) {
+          auto dir = protocol::decode(d);
+          if (dir.kind == wanted && dir.producer != name()) peer_directories_[dir.producer] = std::move(dir.channels);
+        });
+      });
     }
     waiter_.watch(peers_.condition(), [this] { drainPeers(); });
     waiter_.watch(config_reader_.condition(), [this] {
@@ -157,9 +180,14 @@ class Runtime {
                                              name(), roleName(entry_->role()), options_.role));
       epoch_ = config_->epoch;
       inputs_.fence(epoch_);
+      signal_inputs_.fence(epoch_);
       server_ = factory_(case_, *entry_);
       channels_ = server_->sensorChannels();
+      actuator_channels_ = server_->actuatorChannels();
       protocol::publish(directory_writer_, protocol::ChannelDirectory{name(), protocol::ChannelKind::Sensor, channels_});
+      if (role_ == casefile::CONTROL)
+        protocol::publish(directory_writer_,
+                          protocol::ChannelDirectory{name(), protocol::ChannelKind::Actuator, actuator_channels_});
       for (const auto& s : case_.surfaces()) station_counts_[s.name()] = static_cast<std::size_t>(s.stations_size());
     } catch (const std::exception& e) {
       config_error_ = e.what();
@@ -167,7 +195,10 @@ class Runtime {
       // The orchestrator waits for every directory before INITIALIZE; an empty one lets it get
       // there, where this server reports FAILED with the reason instead of timing out unnamed.
       channels_.clear();
+      actuator_channels_.clear();
       protocol::publish(directory_writer_, protocol::ChannelDirectory{name(), protocol::ChannelKind::Sensor, {}});
+      if (role_ == casefile::CONTROL)
+        protocol::publish(directory_writer_, protocol::ChannelDirectory{name(), protocol::ChannelKind::Actuator, {}});
     }
   }
 
@@ -249,8 +280,9 @@ class Runtime {
       // the report goes before data only the orchestrator waits for, so that the last message of
       // a step reaches it as early as possible.
       if (produced && isStructure()) publishSurfaces(*produced);
+      if (produced) publishActuators(*produced);
       report(cmd, Status::Ok, "", wall);
-      if (produced && !isStructure()) publishSurfaces(*produced);
+      if (produced && role_ == casefile::AERO) publishSurfaces(*produced);
       if (produced) publishSignals(*produced);
     } catch (const Stop&) {
       throw;
@@ -264,7 +296,50 @@ class Runtime {
 
   static double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-  bool isStructure() const { return kinematics_writer_.has_value(); }
+  bool isStructure() const { return role_ == casefile::STRUCTURE; }
+
+  // The participants whose signals this server consumes: a controller reads every other
+  // participant's sensors, a structure every controller's actuators. Known from the directories.
+  std::vector<std::string> signalProducers() const {
+    std::vector<std::string> producers;
+    for (const auto& p : case_.participants()) {
+      if (p.name() == name()) continue;
+      const bool wanted = role_ == casefile::CONTROL ? p.role() != casefile::CONTROL
+                                                     : role_ == casefile::STRUCTURE && p.role() == casefile::CONTROL;
+      if (!wanted) continue;
+      const auto it = peer_directories_.find(p.name());
+      if (it != peer_directories_.end() && !it->second.empty()) producers.push_back(p.name());
+    }
+    return producers;
+  }
+
+  // Waits for the directories of every participant whose signals this server consumes, then
+  // hands them to the model once.
+  void connectSignals() {
+    if (role_ == casefile::AERO) {
+      server_->connect({}, {});
+      return;
+    }
+    std::vector<std::string> expected;
+    for (const auto& p : case_.participants())
+      if (p.name() != name() && (role_ == casefile::CONTROL ? p.role() != casefile::CONTROL : p.role() == casefile::CONTROL))
+        expected.push_back(p.name());
+    const double timeout = case_.coupling().startup_timeout() > 0 ? case_.coupling().startup_timeout() : 30.0;
+    const bool ok = waiter_.waitUntil(
+        [&] {
+          checkStop();
+          return std::all_of(expected.begin(), expected.end(), [&](const auto& e) { return peer_directories_.count(e) != 0; });
+        },
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout)));
+    if (!ok) throw StepFailure("channel directories of the signal producers did not arrive in time");
+    Directories dirs;
+    for (const auto& e : expected) dirs[e] = peer_directories_.at(e);
+    if (role_ == casefile::CONTROL)
+      server_->connect(dirs, {});
+    else
+      server_->connect({}, dirs);
+    signal_producers_ = signalProducers();
+  }
 
   // What a step produced, validated, waiting to be published.
   struct Produced {
@@ -274,13 +349,14 @@ class Runtime {
   };
 
   Produced initialize(const protocol::StepCommand& cmd) {
-    if (isStructure()) {
-      awaitMatched(*kinematics_writer_, count(casefile::AERO));
-    } else {
-      awaitMatched(*loads_writer_, 1);
-    }
+    if (role_ == casefile::STRUCTURE) awaitMatched(*kinematics_writer_, count(casefile::AERO));
+    if (role_ == casefile::AERO) awaitMatched(*loads_writer_, 1);
+    // Sensors go to the orchestrator and every controller; actuators to it and the structure.
     if (!channels_.empty()) awaitMatched(signal_writer_, 1 + count(casefile::CONTROL));
-    StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}} : gatherInputs(0, cmd.time);
+    if (!actuator_channels_.empty()) awaitMatched(signal_writer_, 1 + count(casefile::STRUCTURE));
+    connectSignals();
+    // The structure starts from its own initial state; aero and control need level 0 inputs.
+    StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}, {}} : gatherInputs(0, cmd.time);
     StepOutputs out;
     server_->initialize(in, out);
     return validated(cmd, 0, cmd.time, std::move(out));
@@ -288,7 +364,7 @@ class Runtime {
 
   Produced advance(const protocol::StepCommand& cmd) {
     const int32_t n = cmd.tag.step;
-    // Serial: aero sees the structure's new state; parallel: both work from level n at once.
+    // Serial: aero and control see the structure's new state; parallel: all work from level n.
     const int32_t level = (!isStructure() && cmd.scheme == protocol::Scheme::Serial) ? n + 1 : n;
     const double level_time = level == n ? cmd.time : cmd.time + cmd.dt;
     const StepInputs in = gatherInputs(level, level_time);
@@ -299,21 +375,36 @@ class Runtime {
     return validated(cmd, n + 1, cmd.time + cmd.dt, std::move(out));
   }
 
-  // Structure: coupled loads of its surfaces; aero: kinematics of the surfaces it loads.
+  // Structure: coupled loads of its surfaces and the controllers' actuators; aero: kinematics of
+  // the surfaces it loads; control: the sensors of every other participant.
   StepInputs gatherInputs(int32_t level, double time) {
-    // Parallel step 0 reads kinematics(0) again, which INITIALIZE already consumed.
+    // Parallel step 0 reads the level-0 inputs again, which INITIALIZE already consumed.
     if (last_inputs_ && last_inputs_->level == level) return *last_inputs_;
-    StepInputs in{level, time, {}};
+    StepInputs in{level, time, {}, {}};
     const protocol::TagKey want{epoch_, level, 0};
     const auto& surfaces = entry_->surfaces();
     const bool ok = waiter_.waitUntil(
         [&] {
           checkStop();
           if (finishRequested()) throw Stop{0, "FINISH arrived while waiting for inputs; stopping"};
-          return std::all_of(surfaces.begin(), surfaces.end(), [&](const std::string& s) { return inputs_.has(s, want); });
+          return std::all_of(surfaces.begin(), surfaces.end(), [&](const std::string& s) { return inputs_.has(s, want); }) &&
+                 std::all_of(signal_producers_.begin(), signal_producers_.end(),
+                             [&](const std::string& p) { return signal_inputs_.has(p, want); });
         },
         kForever);
     (void)ok;
+    for (const auto& p : signal_producers_) {
+      auto values = *signal_inputs_.take(p, want);
+      const auto& dir = peer_directories_.at(p);
+      if (values.size() != dir.size())
+        throw StepFailure(fmt::format("signals of '{}' at step {} have {} values for {} channels", p, level,
+                                      values.size(), dir.size()));
+      for (std::size_t i = 0; i < values.size(); ++i)
+        if (!std::isfinite(values[i]))
+          throw StepFailure(fmt::format("signal '{}.{}' at step {} is {}", p, dir[i].name, level, values[i]));
+      in.signals.emplace(p, std::move(values));
+    }
+    signal_inputs_.consumedBefore(level);
     for (const auto& s : surfaces) {
       auto data = *inputs_.take(s, want);
       const std::size_t stride = isStructure() ? protocol::loads::kStride : protocol::kinematics::kStride;
@@ -351,6 +442,12 @@ class Runtime {
         throw StepFailure(fmt::format("model {} produced no data for surface '{}'", server_->model(), s));
       checkNodeData("output", s, it->second, stride, level);
     }
+    if (out.actuators.size() != actuator_channels_.size())
+      throw StepFailure(fmt::format("model {} produced {} actuator values for {} channels", server_->model(),
+                                    out.actuators.size(), actuator_channels_.size()));
+    for (std::size_t i = 0; i < out.actuators.size(); ++i)
+      if (!std::isfinite(out.actuators[i]))
+        throw StepFailure(fmt::format("actuator '{}' at step {} is {}", actuator_channels_[i].name, level, out.actuators[i]));
     if (out.sensors.size() != channels_.size())
       throw StepFailure(fmt::format("model {} produced {} sensor values for {} channels", server_->model(),
                                     out.sensors.size(), channels_.size()));
@@ -361,6 +458,7 @@ class Runtime {
   }
 
   void publishSurfaces(const Produced& p) {
+    if (role_ == casefile::CONTROL) return;
     for (const auto& s : entry_->surfaces()) {
       const protocol::SurfaceView sample{s, name(), p.tag, p.time, p.outputs.surfaces.at(s)};
       if (isStructure())
@@ -375,6 +473,12 @@ class Runtime {
     if (channels_.empty()) return;
     protocol::publish(signal_writer_,
                       protocol::SignalSample{name(), protocol::ChannelKind::Sensor, p.tag, p.time, p.outputs.sensors});
+  }
+
+  void publishActuators(const Produced& p) {
+    if (actuator_channels_.empty()) return;
+    protocol::publish(signal_writer_,
+                      protocol::SignalSample{name(), protocol::ChannelKind::Actuator, p.tag, p.time, p.outputs.actuators});
   }
 
   void report(const protocol::StepCommand& cmd, Status status, const std::string& message, double wall) {
@@ -410,6 +514,13 @@ class Runtime {
   std::optional<transport::Reader<swashplate_SurfaceLoads>> coupled_reader_;
   std::optional<transport::Reader<swashplate_SurfaceKinematics>> kinematics_reader_;
   std::optional<transport::Writer<swashplate_SurfaceLoads>> loads_writer_;
+  std::optional<transport::Reader<swashplate_Signals>> signal_reader_;
+  std::optional<transport::Reader<swashplate_ChannelDirectory>> directory_reader_;
+  casefile::Role role_ = casefile::ROLE_UNSPECIFIED;
+  protocol::TaggedInbox<std::vector<double>> signal_inputs_;
+  std::map<std::string, std::vector<protocol::Channel>> peer_directories_;
+  std::vector<std::string> signal_producers_;
+  std::vector<protocol::Channel> actuator_channels_;
 
   std::optional<protocol::RunConfig> config_;
   std::deque<protocol::StepCommand> commands_;

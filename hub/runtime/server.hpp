@@ -2,12 +2,15 @@
 //
 // Call order, driven by ParticipantRuntime from the orchestrator's step commands:
 //   1. the factory builds the server from the case and its participant entry (after RunConfig);
-//   2. sensorChannels() once, to publish the channel directory;
+//   2. sensorChannels() and actuatorChannels() once, to publish the channel directories, then
+//      connect() with the directories of the signals it receives;
 //   3. initialize(inputs, outputs) once: step-0 exchange (structure: no inputs, kinematics(0) out;
-//      aero: kinematics(0) in, loads(0) out);
+//      aero: kinematics(0) in, loads(0) out; control: sensors(0) in, actuators(0) out);
 //   4. advance(context, inputs, outputs) per ADVANCE n: structure gets coupled loads(n) and
 //      returns kinematics(n+1); aero gets kinematics(n+1) (serial) or kinematics(n) (parallel)
-//      and returns loads(n+1). A server may take any number of internal steps; it never
+//      and returns loads(n+1); control gets sensors(n+1) (serial) or sensors(n) (parallel) and
+//      returns actuators(n+1), which the structure applies over step n+1.
+//      A server may take any number of internal steps; it never
 //      communicates itself: the runtime does all exchange;
 //   5. checkpoint/restore at step boundaries when commanded;
 //   6. finish() on FINISH.
@@ -49,17 +52,30 @@ struct StepInputs {
   int32_t level = 0;
   double time = 0.0;
   std::map<std::string, std::vector<double>> surfaces;
+  // Control: sensor values per producer; structure: actuator values per control participant.
+  // Values are in the order of that producer's channel directory (see Server::connect).
+  std::map<std::string, std::vector<double>> signals;
 };
 
 struct StepOutputs {
   std::map<std::string, std::vector<double>> surfaces;  // every surface the server produces
   std::vector<double> sensors;                          // one value per sensor channel
+  std::vector<double> actuators;                        // control: one value per actuator channel
 };
+
+// Channel directories of the other participants, by producer name.
+using Directories = std::map<std::string, std::vector<protocol::Channel>>;
 
 class Server {
  public:
   virtual ~Server() = default;
   virtual std::vector<protocol::Channel> sensorChannels() const = 0;
+  // Control servers publish actuators; the others none.
+  virtual std::vector<protocol::Channel> actuatorChannels() const { return {}; }
+  // Once, before initialize: the directories of the signals this server will receive (control:
+  // every sensor producer's; structure: every controller's actuators), so it can resolve the
+  // channels it uses to indices once instead of by name every step.
+  virtual void connect(const Directories& /*sensors*/, const Directories& /*actuators*/) {}
   virtual void initialize(const StepInputs& inputs, StepOutputs& outputs) = 0;
   virtual void advance(const StepContext& context, const StepInputs& inputs, StepOutputs& outputs) = 0;
   // Until the coupled-run work lands, models say by name that they cannot checkpoint.

@@ -109,13 +109,13 @@ runtime::StepOutputs runInProcess(const casefile::Case& c, int steps = 0) {
   auto rotor = adapters::makeServer(c, c.participants(0));
   auto aero = adapters::makeServer(c, c.participants(1));
   runtime::StepOutputs kinematics, loads;
-  rotor->initialize({0, 0.0, {}}, kinematics);
-  aero->initialize({0, 0.0, kinematics.surfaces}, loads);
+  rotor->initialize({0, 0.0, {}, {}}, kinematics);
+  aero->initialize({0, 0.0, kinematics.surfaces, {}}, loads);
   const double dt = c.time().dt();
   for (int n = 0; n < steps; ++n) {
     const runtime::StepContext ctx{{1, n, 0, 0}, n * dt, dt, protocol::Scheme::Serial};
-    rotor->advance(ctx, {n, n * dt, loads.surfaces}, kinematics);
-    aero->advance(ctx, {n + 1, (n + 1) * dt, kinematics.surfaces}, loads);
+    rotor->advance(ctx, {n, n * dt, loads.surfaces, {}}, kinematics);
+    aero->advance(ctx, {n + 1, (n + 1) * dt, kinematics.surfaces, {}}, loads);
   }
   return loads;
 }
@@ -220,7 +220,7 @@ TEST(StripServer, BadConfigAndBadKinematicsAreNamed) {
   // A zero quaternion (a structure that forgot the orientation) is refused, not normalized.
   auto good = loadHover();
   auto aero = adapters::makeServer(good.value, good.value.participants(1));
-  runtime::StepInputs in{0, 0.0, {}};
+  runtime::StepInputs in{0, 0.0, {}, {}};
   for (const auto& s : good.value.surfaces()) in.surfaces[s.name()].assign(20 * kin::kStride, 0.0);
   runtime::StepOutputs out;
   try {
