@@ -2,4 +2,5 @@
 add_subdirectory(testphysics)
 add_subdirectory(structure)
 add_subdirectory(aero/strip)
+add_subdirectory(aero/vlm)
 add_subdirectory(control)

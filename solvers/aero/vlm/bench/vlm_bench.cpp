@@ -1,0 +1,203 @@
+// vlm_bench: Biot-Savart kernel throughput (scalar, AVX2, AVX2 on 2 threads) against the
+// machine's measured FMA peak and sqrt/divide throughput, and the wall time per developed
+// revolution of the OLAF reference rotor (../shared/peers/olaf-rotor.md). Ends with RESULT lines.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "solvers/aero/vlm/bench/peak_kernels.hpp"
+#include "solvers/aero/vlm/biot_savart.hpp"
+#include "solvers/aero/vlm/uvlm_solver.hpp"
+
+namespace {
+
+using swashplate::vlm::CoreModel;
+using swashplate::vlm::bench::fmaPeakGflops;
+using swashplate::vlm::bench::sqrtDivThroughput;
+using swashplate::vlm::PointSoA;
+using swashplate::vlm::SegmentSoA;
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+template <class F>
+double interactionsPerSecond(F&& run, double interactions) {
+  double best = 0.0;
+  for (int rep = 0; rep < 3; ++rep) {
+    const auto t0 = Clock::now();
+    int calls = 0;
+    double t = 0.0;
+    do {
+      run();
+      ++calls;
+      t = seconds(t0, Clock::now());
+    } while (t < 0.4);
+    best = std::max(best, interactions * calls / t);
+  }
+  return best;
+}
+
+// OLAF reference rotor: 3 blades, R 4.91 m, hub 0.5 m, chord 0.27 m, twist 10 -> 2 deg, 8 m/s
+// axial, 9.781 rad/s, 14 x 1 panels, 5 degree steps, 144 wake rows, one velocity evaluation per
+// step (Adams-Bashforth 2). The rotor turns about +z; the wind blows along -z, which is the mirror
+// image (symmetric section) of OLAF's windmill in our frame convention.
+// Counts the interactions the solver asks for, then forwards to the direct kernel.
+class CountingEvaluator final : public swashplate::vlm::VelocityEvaluator {
+ public:
+  explicit CountingEvaluator(int threads) : direct_(threads) {}
+  void evaluate(const SegmentSoA& segments, const PointSoA& targets, CoreModel model, PointSoA& out) const override {
+    interactions += static_cast<double>(segments.size()) * static_cast<double>(targets.size());
+    direct_.evaluate(segments, targets, model, out);
+  }
+  mutable double interactions = 0.0;
+
+ private:
+  swashplate::vlm::DirectEvaluator direct_;
+};
+
+double olafRotorSecondsPerRev(int threads, double* thrust, double* interactions) {
+  using namespace swashplate::vlm;
+  const int nb = 3, ns = 14;
+  const double r_tip = 4.91, r_hub = 0.5, chord = 0.27, omega = 9.781;
+  const double dpsi = 5.0 * std::numbers::pi / 180.0, dt = dpsi / omega;
+  std::vector<SurfaceDefinition> blades(nb);
+  for (auto& s : blades) {
+    s.chordwise_panels = 1;
+    for (int j = 0; j < ns; ++j) {
+      StationGeometry g;
+      g.span_start = r_hub + (r_tip - r_hub) * j / ns;
+      g.span_end = r_hub + (r_tip - r_hub) * (j + 1) / ns;
+      g.span_position = 0.5 * (g.span_start + g.span_end);
+      g.chord = chord;
+      g.twist = (10.0 - 8.0 * (g.span_position - r_hub) / (r_tip - r_hub)) * std::numbers::pi / 180.0;
+      s.stations.push_back(g);
+    }
+  }
+  SolverOptions opt;
+  opt.max_wake_rows = 144;
+  opt.threads = threads;
+  UvlmSolver solver(blades, opt);
+  CountingEvaluator counter(threads);
+  solver.setEvaluator(&counter);
+  const Eigen::Vector3d wind(0.0, 0.0, -8.0);
+  auto kin = [&](int n) {
+    std::vector<std::vector<StationKinematics>> k(nb);
+    for (int b = 0; b < nb; ++b) {
+      const double psi = n * dpsi + 2.0 * std::numbers::pi * b / nb;
+      const Eigen::Matrix3d rz = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      for (int j = 0; j < ns; ++j) {
+        StationKinematics s;
+        s.position = rz * Eigen::Vector3d(blades[0].stations[static_cast<std::size_t>(j)].span_position, 0.0, 0.0);
+        s.orientation = Eigen::Quaterniond(rz);
+        s.angular_velocity = Eigen::Vector3d(0.0, 0.0, omega);
+        s.velocity = s.angular_velocity.cross(s.position);
+        k[static_cast<std::size_t>(b)].push_back(s);
+      }
+    }
+    return k;
+  };
+  int n = 0;
+  for (; n < 144; ++n) solver.step(kin(n), wind, dt);  // two revolutions: the wake reaches full length
+  const auto t0 = Clock::now();
+  counter.interactions = 0.0;
+  for (; n < 216; ++n) solver.step(kin(n), wind, dt);
+  const double t = seconds(t0, Clock::now());
+  double fz = 0.0;
+  for (int b = 0; b < nb; ++b) {
+    for (const auto& l : solver.loads(static_cast<std::size_t>(b))) fz += l.force.z();
+  }
+  *thrust = -fz;
+  *interactions = counter.interactions;
+  return t;
+}
+
+}  // namespace
+
+int main() {
+  using namespace swashplate::vlm;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  SegmentSoA s;
+  const std::size_t nseg = 4096, ntgt = 2048;
+  for (std::size_t k = 0; k < nseg; ++k) {
+    const double a[3] = {u(rng), u(rng), u(rng)};
+    const double b[3] = {a[0] + 0.1 * u(rng), a[1] + 0.1 * u(rng), a[2] + 0.1 * u(rng)};
+    s.push(a, b, u(rng), 1e-4);
+  }
+  PointSoA p, out;
+  for (std::size_t i = 0; i < ntgt; ++i) p.push(u(rng), u(rng), u(rng));
+  const double inter = static_cast<double>(nseg * ntgt);
+
+  const double peak1 = fmaPeakGflops(1);
+  const double peak2 = fmaPeakGflops(2);
+  const double sqrt_rate = sqrtDivThroughput(false);
+  const double div_rate = sqrtDivThroughput(true);
+  const double scalar = interactionsPerSecond([&] { inducedVelocityScalar(s, p, CoreModel::kVatistas, out); }, inter);
+  const double simd1 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, out, 1); }, inter);
+  const double simd2 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, out, 2); }, inter);
+  // A wake-like grid (64 x 64 nodes, 8064 segments, each node shared by up to 4): the kernel's
+  // shared-node path, targets at the nodes like a free-wake convection.
+  SegmentSoA grid;
+  PointSoA grid_targets;
+  for (int r = 0; r < 64; ++r) {
+    for (int j = 0; j < 64; ++j) {
+      const double a[3] = {0.05 * r, 0.05 * j, 0.01 * std::sin(0.2 * r)};
+      const double b1[3] = {0.05 * r, 0.05 * (j + 1), 0.01 * std::sin(0.2 * r)};
+      const double b2[3] = {0.05 * (r + 1), 0.05 * j, 0.01 * std::sin(0.2 * (r + 1))};
+      if (j < 63) grid.push(a, b1, u(rng), 1e-4);
+      if (r < 63) grid.push(a, b2, u(rng), 1e-4);
+      grid_targets.push(a[0], a[1], a[2]);
+    }
+  }
+  const double grid_inter = static_cast<double>(grid.size() * grid_targets.size());
+  const double node1 = interactionsPerSecond(
+      [&] { inducedVelocitySimd(grid, grid_targets, CoreModel::kVatistas, out, 1); }, grid_inter);
+  const double node2 = interactionsPerSecond(
+      [&] { inducedVelocitySimd(grid, grid_targets, CoreModel::kVatistas, out, 2); }, grid_inter);
+  const double lo1 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kLambOseen, out, 1); }, inter);
+  // sqrt and divide share one unit; the kernel needs kSqrtDivPerInteraction of them per lane.
+  const double sqrtdiv_bound = 1.0 / (3.0 / sqrt_rate + 1.0 / div_rate);
+
+  std::printf("vlm_bench: %zu segments x %zu targets, Vatistas core\n", nseg, ntgt);
+  std::printf("%-28s %14s %10s %12s %14s\n", "kernel", "interact/s", "GFLOP/s", "of FMA peak", "of sqrt/div bnd");
+  auto row = [&](const char* name, double rate, int flops, double peak, int threads) {
+    std::printf("%-28s %14.4g %10.2f %11.1f%% %13.1f%%\n", name, rate, rate * flops * 1e-9,
+                100.0 * rate * flops * 1e-9 / peak, 100.0 * rate / (sqrtdiv_bound * threads));
+  };
+  row("scalar reference (1 thr)", scalar, kFlopsPerInteractionScalarVatistas, peak1, 1);
+  row("AVX2+FMA (1 thread)", simd1, kFlopsPerInteractionVatistas, peak1, 1);
+  row("AVX2+FMA (2 threads)", simd2, kFlopsPerInteractionVatistas, peak2, 2);
+  row("AVX2 Lamb-Oseen (1 thread)", lo1, kFlopsPerInteractionLambOseen, peak1, 1);
+  std::printf("%-28s %14.4g   (shared nodes: ~1.5 sqrt + 1 div per interaction)\n", "AVX2 wake grid (1 thread)", node1);
+  std::printf("%-28s %14.4g\n", "AVX2 wake grid (2 threads)", node2);
+  std::printf("flops/interaction: scalar %d, AVX2 Vatistas %d, AVX2 Lamb-Oseen %d (fma = 2, sqrt = div = 1)\n",
+              kFlopsPerInteractionScalarVatistas, kFlopsPerInteractionVatistas, kFlopsPerInteractionLambOseen);
+  std::printf("FMA peak: %.2f GFLOP/s (1 thread), %.2f GFLOP/s (2 threads)\n", peak1, peak2);
+  std::printf("sqrt %.3g/s, div %.3g/s (lanes, 4-wide, 1 thread); Vatistas needs 3 sqrt + 1 div per interaction "
+              "-> bound %.3g interactions/s per thread\n",
+              sqrt_rate, div_rate, sqrtdiv_bound);
+  std::printf("SIMD speedup %.2f, 2-thread scaling %.2f (FMA peak scaling %.2f: below 2 means the cores are shared)\n",
+              simd1 / scalar, simd2 / simd1, peak2 / peak1);
+
+  double thrust = 0.0, rotor_interactions = 0.0;
+  const double rev = olafRotorSecondsPerRev(2, &thrust, &rotor_interactions);
+  std::printf("OLAF reference rotor: %.3f s per developed revolution on 2 threads (OLAF direct 39.2 s, "
+              "%.1fx faster), %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
+              rev, 39.2 / rev, rotor_interactions, rotor_interactions / rev, thrust);
+
+  // Extra figures first; the lines asked for come last, in their fixed order.
+  std::printf("RESULT vlm_simd_grid_interactions_per_s=%.4g\n", node1);
+  std::printf("RESULT vlm_simd_speedup=%.3f\n", simd1 / scalar);
+  std::printf("RESULT vlm_thread_scaling=%.3f\n", simd2 / simd1);
+  std::printf("RESULT vlm_ref_rotor_s_per_rev_direct=%.4g\n", rev);
+  std::printf("RESULT vlm_scalar_interactions_per_s=%.4g\n", scalar);
+  std::printf("RESULT vlm_simd_interactions_per_s=%.4g\n", simd1);
+  std::printf("RESULT vlm_simd_2threads_interactions_per_s=%.4g\n", simd2);
+  std::printf("RESULT fma_peak_gflops=%.4g\n", peak1);
+  std::printf("RESULT vlm_olaf_rotor_s_per_rev=%.4g\n", rev);
+  return 0;
+}

@@ -1,0 +1,91 @@
+// Biot-Savart law for straight vortex segments with a regularizing core, in two versions that give
+// the same numbers: a scalar reference and an AVX2/FMA kernel threaded over the target points.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace swashplate::vlm {
+
+enum class CoreModel {
+  kVatistas,   // Vatistas n = 2: u_theta = Gamma h / (2 pi sqrt(h^4 + rc^4))
+  kLambOseen,  // u_theta = Gamma / (2 pi h) (1 - exp(-h^2 / rc^2)); rc grows with age (see Wake)
+};
+
+// Segments as structure of arrays: segment k goes from (x1,y1,z1)[k] to (x2,y2,z2)[k] and carries
+// circulation gamma[k] (m^2/s, right-handed about the direction 1 -> 2) with a core radius whose
+// square is core2[k] (m^2). core2 = 0 gives the singular kernel (kVatistas only; Lamb-Oseen needs > 0).
+struct SegmentSoA {
+  std::vector<double> x1, y1, z1;  // m, start point
+  std::vector<double> x2, y2, z2;  // m, end point
+  std::vector<double> gamma;       // m^2/s
+  std::vector<double> core2;       // m^2
+
+  std::size_t size() const { return gamma.size(); }
+  void clear();
+  void reserve(std::size_t n);
+  void push(const double* a, const double* b, double circulation, double core_radius_squared);
+};
+
+// Points (targets) and velocities, structure of arrays.
+struct PointSoA {
+  std::vector<double> x, y, z;  // m or m/s
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+  void clear();
+  void push(double px, double py, double pz);
+};
+
+// Flops the kernels execute per interaction (add, sub, mul = 1; fma = 2; sqrt, div = 1 each), from
+// the operation list in biot_savart_simd.cpp (independent-segment path). The benchmark divides by
+// these. The shared-node path does 48 per interaction plus 9 per node and target.
+inline constexpr int kFlopsPerInteractionVatistas = 59;
+inline constexpr int kFlopsPerInteractionScalarVatistas = 70;  // reference: no fma, r0 per interaction
+inline constexpr int kFlopsPerInteractionLambOseen = 122;
+// Of those, the ones that go to the (slow, unpipelined) sqrt/divide unit.
+inline constexpr int kSqrtDivPerInteractionVatistas = 4;
+inline constexpr int kSqrtDivPerInteractionLambOseen = 4;
+
+// Velocity (m/s) induced at point p by one segment a -> b. Reference implementation.
+void segmentVelocity(const double* p, const double* a, const double* b, double gamma, double core2,
+                     CoreModel model, double* velocity);
+
+// out = sum over all segments of the velocity induced at each target (out is resized).
+// Scalar reference, single thread.
+void inducedVelocityScalar(const SegmentSoA& segments, const PointSoA& targets, CoreModel model,
+                           PointSoA& out);
+
+// Same sum, vectorized (4 targets per AVX2 register, no branches in the segment loop) and threaded
+// over targets with OpenMP. threads <= 0 uses the OpenMP default. When the segments share their
+// end points (lattices, wake grids: below 0.8 unique nodes per segment) the node distances are
+// computed once per node, which takes 1.5 of the 3 square roots per interaction off the critical
+// unit. Calls the scalar kernel when the CPU lacks AVX2/FMA (best effort: x86-64-v3 is the
+// supported minimum, see README).
+void inducedVelocitySimd(const SegmentSoA& segments, const PointSoA& targets, CoreModel model,
+                         PointSoA& out, int threads = 0);
+
+// True when the running CPU can execute the AVX2/FMA translation unit.
+bool simdAvailable();
+
+// Extension point for a fast (tree or multipole) summation: anything that can evaluate the sum
+// above. The solver calls it for all its induced velocities; the default is the direct SIMD kernel.
+class VelocityEvaluator {
+ public:
+  virtual ~VelocityEvaluator() = default;
+  virtual void evaluate(const SegmentSoA& segments, const PointSoA& targets, CoreModel model,
+                        PointSoA& out) const = 0;
+};
+
+class DirectEvaluator final : public VelocityEvaluator {
+ public:
+  explicit DirectEvaluator(int threads = 0) : threads_(threads) {}
+  void evaluate(const SegmentSoA& segments, const PointSoA& targets, CoreModel model,
+                PointSoA& out) const override {
+    inducedVelocitySimd(segments, targets, model, out, threads_);
+  }
+
+ private:
+  int threads_;
+};
+
+}  // namespace swashplate::vlm

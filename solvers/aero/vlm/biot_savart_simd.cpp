@@ -1,0 +1,355 @@
+// AVX2/FMA Biot-Savart kernel. This translation unit alone is compiled for x86-64-v3 (see
+// CMakeLists.txt); biot_savart.cpp dispatches to it only when the CPU has AVX2 and FMA.
+//
+// Layout: 4 targets per register (lanes), segments broadcast one at a time, so the inner loop has
+// no gathers, no tails and no branches. Per-segment quantities (r0 = b - a, |r0|^2, the core term,
+// Gamma/4pi) are computed once per call, not per interaction.
+//
+// Operation count per interaction (lane), the basis of kFlopsPerInteraction* (add/sub/mul/max = 1,
+// fma = 2, sqrt = 1, div = 1):
+//   r1 = p - a 3, r2 = r1 - r0 3, c = r1 x r2 9, |c|^2 5, |r1|^2 5, |r2|^2 5, 2 sqrt 2,
+//   r0.r1 5, r0.r2 5, num 3                                                    -> 45 common
+//   Vatistas:   q 2, r1s r2s q 2, max 1, sqrt 1, g num 1, div 1, accumulate 6   -> 14, total 59
+//   Lamb-Oseen: n1 n2 1, den 1, max 1, div 1, x 2, series 22, min 1, exp 35, 1-e 1, div 1,
+//               select 2, scale 3, accumulate 6                                -> 77, total 122
+#include <immintrin.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "solvers/aero/vlm/biot_savart.hpp"
+
+namespace swashplate::vlm::detail {
+
+namespace {
+
+constexpr double kInvFourPi = 0.25 / std::numbers::pi;
+constexpr double kTiny = 1e-300;
+
+struct SegmentPre {
+  std::vector<double> ax, ay, az, r0x, r0y, r0z, r0s, core, g;
+};
+
+// exp(-y) for y in [0, 700]: Cody-Waite reduction by ln 2 and a degree-12 Taylor polynomial on
+// |r| <= ln2/2 (truncation 2e-17 relative), scaled by 2^n through the exponent bits.
+inline __m256d expNeg(__m256d y) {
+  const __m256d z = _mm256_sub_pd(_mm256_setzero_pd(), y);
+  const __m256d n = _mm256_round_pd(_mm256_mul_pd(z, _mm256_set1_pd(std::numbers::log2e)),
+                                    _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m256d r = _mm256_fnmadd_pd(n, _mm256_set1_pd(6.93147180369123816490e-01), z);
+  r = _mm256_fnmadd_pd(n, _mm256_set1_pd(1.90821492927058770002e-10), r);
+  __m256d e = _mm256_set1_pd(1.0 / 479001600.0);  // 1/12!
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 39916800.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 3628800.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 362880.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 40320.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 5040.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 720.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 120.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 24.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0 / 6.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(0.5));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0));
+  e = _mm256_fmadd_pd(e, r, _mm256_set1_pd(1.0));
+  const __m256i ni = _mm256_cvtepi32_epi64(_mm256_cvtpd_epi32(n));
+  const __m256i bits = _mm256_slli_epi64(_mm256_add_epi64(ni, _mm256_set1_epi64x(1023)), 52);
+  return _mm256_mul_pd(e, _mm256_castsi256_pd(bits));
+}
+
+// (1 - exp(-x)) / x for x >= 0, branch-free: a series below 0.1 (where 1 - exp loses digits),
+// the exponential above, blended.
+inline __m256d oneMinusExpOverX(__m256d x) {
+  static constexpr double kSeries[12] = {1.0,
+                                         -1.0 / 2.0,
+                                         1.0 / 6.0,
+                                         -1.0 / 24.0,
+                                         1.0 / 120.0,
+                                         -1.0 / 720.0,
+                                         1.0 / 5040.0,
+                                         -1.0 / 40320.0,
+                                         1.0 / 362880.0,
+                                         -1.0 / 3628800.0,
+                                         1.0 / 39916800.0,
+                                         -1.0 / 479001600.0};
+  __m256d s = _mm256_set1_pd(kSeries[11]);
+  for (int k = 10; k >= 0; --k) s = _mm256_fmadd_pd(s, x, _mm256_set1_pd(kSeries[k]));
+  const __m256d xe = _mm256_max_pd(_mm256_min_pd(x, _mm256_set1_pd(700.0)), _mm256_set1_pd(0.1));
+  const __m256d big = _mm256_div_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), expNeg(xe)), _mm256_max_pd(x, xe));
+  const __m256d small = _mm256_cmp_pd(x, _mm256_set1_pd(0.1), _CMP_LT_OQ);
+  return _mm256_blendv_pd(big, s, small);
+}
+
+// Adds the velocity of segments [k0, k1) at 4 targets to (ox, oy, oz).
+template <CoreModel kModel>
+inline void block(const SegmentPre& s, std::size_t k0, std::size_t k1, const double* px, const double* py,
+                  const double* pz, double* ox, double* oy, double* oz) {
+  const __m256d x = _mm256_loadu_pd(px);
+  const __m256d y = _mm256_loadu_pd(py);
+  const __m256d z = _mm256_loadu_pd(pz);
+  __m256d ux = _mm256_loadu_pd(ox);
+  __m256d uy = _mm256_loadu_pd(oy);
+  __m256d uz = _mm256_loadu_pd(oz);
+  const __m256d tiny = _mm256_set1_pd(kTiny);
+  for (std::size_t k = k0; k < k1; ++k) {
+    const __m256d r0x = _mm256_broadcast_sd(&s.r0x[k]);
+    const __m256d r0y = _mm256_broadcast_sd(&s.r0y[k]);
+    const __m256d r0z = _mm256_broadcast_sd(&s.r0z[k]);
+    const __m256d r1x = _mm256_sub_pd(x, _mm256_broadcast_sd(&s.ax[k]));
+    const __m256d r1y = _mm256_sub_pd(y, _mm256_broadcast_sd(&s.ay[k]));
+    const __m256d r1z = _mm256_sub_pd(z, _mm256_broadcast_sd(&s.az[k]));
+    const __m256d r2x = _mm256_sub_pd(r1x, r0x);
+    const __m256d r2y = _mm256_sub_pd(r1y, r0y);
+    const __m256d r2z = _mm256_sub_pd(r1z, r0z);
+    const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
+    const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
+    const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
+    const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
+    const __m256d r1s = _mm256_fmadd_pd(r1z, r1z, _mm256_fmadd_pd(r1y, r1y, _mm256_mul_pd(r1x, r1x)));
+    const __m256d r2s = _mm256_fmadd_pd(r2z, r2z, _mm256_fmadd_pd(r2y, r2y, _mm256_mul_pd(r2x, r2x)));
+    const __m256d n1 = _mm256_sqrt_pd(r1s);
+    const __m256d n2 = _mm256_sqrt_pd(r2s);
+    const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
+    const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
+    const __m256d num = _mm256_fmsub_pd(d1, n2, _mm256_mul_pd(d2, n1));
+    const __m256d g = _mm256_broadcast_sd(&s.g[k]);
+    __m256d scale;
+    if constexpr (kModel == CoreModel::kVatistas) {
+      const __m256d q = _mm256_fmadd_pd(c2, c2, _mm256_broadcast_sd(&s.core[k]));  // core = (rc^2 r0^2)^2
+      const __m256d rad = _mm256_max_pd(_mm256_mul_pd(_mm256_mul_pd(r1s, r2s), q), tiny);
+      scale = _mm256_div_pd(_mm256_mul_pd(g, num), _mm256_sqrt_pd(rad));
+    } else {
+      const __m256d n12 = _mm256_mul_pd(n1, n2);
+      const __m256d den = _mm256_max_pd(_mm256_mul_pd(_mm256_broadcast_sd(&s.core[k]), n12), tiny);
+      const __m256d d = _mm256_div_pd(_mm256_set1_pd(1.0), den);  // core = rc^2 r0^2
+      const __m256d xx = _mm256_mul_pd(_mm256_mul_pd(c2, d), n12);
+      scale = _mm256_mul_pd(_mm256_mul_pd(g, num), _mm256_mul_pd(oneMinusExpOverX(xx), d));
+    }
+    ux = _mm256_fmadd_pd(scale, cx, ux);
+    uy = _mm256_fmadd_pd(scale, cy, uy);
+    uz = _mm256_fmadd_pd(scale, cz, uz);
+  }
+  _mm256_storeu_pd(ox, ux);
+  _mm256_storeu_pd(oy, uy);
+  _mm256_storeu_pd(oz, uz);
+}
+
+// Segments are swept in tiles that stay in L2 while a group of target blocks reuses them; a
+// wake of 1e4+ segments (64 bytes each in the loop) would otherwise stream from L3 for every 4 targets.
+constexpr std::size_t kSegmentTile = 1024;
+constexpr std::ptrdiff_t kBlocksPerGroup = 8;
+
+template <CoreModel kModel>
+void run(const SegmentPre& pre, std::size_t ns, const PointSoA& t, PointSoA& out, int threads) {
+  const std::size_t nt = t.size();
+  const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>((nt + 3) / 4);
+  const std::ptrdiff_t ngroups = (nb + kBlocksPerGroup - 1) / kBlocksPerGroup;
+  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
+  // Dynamic groups: on a shared machine one core is often busy, and a static split would wait for it.
+#pragma omp parallel for schedule(dynamic, 2) num_threads(nthreads)
+  for (std::ptrdiff_t grp = 0; grp < ngroups; ++grp) {
+    const std::ptrdiff_t b0 = grp * kBlocksPerGroup;
+    const std::ptrdiff_t b1 = std::min(nb, b0 + kBlocksPerGroup);
+    // Targets of the group, padded to whole blocks by repeating the last target.
+    double px[4 * kBlocksPerGroup], py[4 * kBlocksPerGroup], pz[4 * kBlocksPerGroup];
+    double ox[4 * kBlocksPerGroup] = {}, oy[4 * kBlocksPerGroup] = {}, oz[4 * kBlocksPerGroup] = {};
+    const std::size_t i0 = static_cast<std::size_t>(b0) * 4;
+    const std::size_t count = static_cast<std::size_t>(b1 - b0) * 4;
+    for (std::size_t l = 0; l < count; ++l) {
+      const std::size_t i = std::min(i0 + l, nt - 1);
+      px[l] = t.x[i];
+      py[l] = t.y[i];
+      pz[l] = t.z[i];
+    }
+    for (std::size_t k0 = 0; k0 < ns; k0 += kSegmentTile) {
+      const std::size_t k1 = std::min(ns, k0 + kSegmentTile);
+      for (std::size_t l = 0; l < count; l += 4) {
+        block<kModel>(pre, k0, k1, px + l, py + l, pz + l, ox + l, oy + l, oz + l);
+      }
+    }
+    for (std::size_t l = 0; l < count && i0 + l < nt; ++l) {
+      out.x[i0 + l] = ox[l];
+      out.y[i0 + l] = oy[l];
+      out.z[i0 + l] = oz[l];
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Shared-node path. In a lattice or wake grid every node ends about four segments, so |p - node|
+// (a sqrt per lane) is computed once per node instead of twice per segment: per interaction the
+// sqrt/divide unit then sees about 1.5 sqrt + 1 div instead of 3 sqrt + 1 div, and that unit is
+// what bounds this kernel. Chosen automatically when the endpoints are shared enough.
+
+struct NodePre {
+  std::vector<double> x, y, z;      // unique endpoints
+  std::vector<std::int32_t> i1, i2;  // per segment, indices into the nodes
+};
+
+// Merges bit-identical endpoints; false when the segments do not share enough of them.
+bool buildNodes(const SegmentSoA& s, NodePre& np) {
+  const std::size_t n = s.size();
+  if (n < 64 || n > (std::size_t{1} << 29)) return false;
+  std::vector<std::uint32_t> order(2 * n);
+  for (std::uint32_t i = 0; i < 2 * n; ++i) order[i] = i;
+  const auto px = [&](std::uint32_t e) { return e < n ? s.x1[e] : s.x2[e - n]; };
+  const auto py = [&](std::uint32_t e) { return e < n ? s.y1[e] : s.y2[e - n]; };
+  const auto pz = [&](std::uint32_t e) { return e < n ? s.z1[e] : s.z2[e - n]; };
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    if (px(a) != px(b)) return px(a) < px(b);
+    if (py(a) != py(b)) return py(a) < py(b);
+    return pz(a) < pz(b);
+  });
+  np.i1.assign(n, 0);
+  np.i2.assign(n, 0);
+  std::int32_t id = -1;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::uint32_t e = order[k];
+    if (k == 0 || px(e) != px(order[k - 1]) || py(e) != py(order[k - 1]) || pz(e) != pz(order[k - 1])) {
+      ++id;
+      np.x.push_back(px(e));
+      np.y.push_back(py(e));
+      np.z.push_back(pz(e));
+    }
+    (e < n ? np.i1[e] : np.i2[e - n]) = id;
+  }
+  return np.x.size() * 10 < n * 8;  // worth it below 0.8 nodes per segment
+}
+
+// |p - node| of one node for the 4 lanes, aligned for a single aligned load.
+struct alignas(32) Lane4 {
+  double v[4];
+};
+
+template <CoreModel kModel>
+inline void nodeBlock(const SegmentPre& s, const NodePre& np, std::size_t ns, Lane4* norms, const double* px,
+                      const double* py, const double* pz, double* ox, double* oy, double* oz) {
+  const __m256d x = _mm256_loadu_pd(px);
+  const __m256d y = _mm256_loadu_pd(py);
+  const __m256d z = _mm256_loadu_pd(pz);
+  const std::size_t nn = np.x.size();
+  for (std::size_t m = 0; m < nn; ++m) {
+    const __m256d rx = _mm256_sub_pd(x, _mm256_broadcast_sd(&np.x[m]));
+    const __m256d ry = _mm256_sub_pd(y, _mm256_broadcast_sd(&np.y[m]));
+    const __m256d rz = _mm256_sub_pd(z, _mm256_broadcast_sd(&np.z[m]));
+    _mm256_store_pd(norms[m].v,
+                    _mm256_sqrt_pd(_mm256_fmadd_pd(rz, rz, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rx, rx)))));
+  }
+  __m256d ux = _mm256_setzero_pd();
+  __m256d uy = _mm256_setzero_pd();
+  __m256d uz = _mm256_setzero_pd();
+  const __m256d tiny = _mm256_set1_pd(kTiny);
+  for (std::size_t k = 0; k < ns; ++k) {
+    const auto a = static_cast<std::size_t>(np.i1[k]);
+    const auto b = static_cast<std::size_t>(np.i2[k]);
+    const __m256d r0x = _mm256_broadcast_sd(&s.r0x[k]);
+    const __m256d r0y = _mm256_broadcast_sd(&s.r0y[k]);
+    const __m256d r0z = _mm256_broadcast_sd(&s.r0z[k]);
+    const __m256d r1x = _mm256_sub_pd(x, _mm256_broadcast_sd(&np.x[a]));
+    const __m256d r1y = _mm256_sub_pd(y, _mm256_broadcast_sd(&np.y[a]));
+    const __m256d r1z = _mm256_sub_pd(z, _mm256_broadcast_sd(&np.z[a]));
+    const __m256d r2x = _mm256_sub_pd(x, _mm256_broadcast_sd(&np.x[b]));
+    const __m256d r2y = _mm256_sub_pd(y, _mm256_broadcast_sd(&np.y[b]));
+    const __m256d r2z = _mm256_sub_pd(z, _mm256_broadcast_sd(&np.z[b]));
+    const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
+    const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
+    const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
+    const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
+    const __m256d n1 = _mm256_load_pd(norms[a].v);
+    const __m256d n2 = _mm256_load_pd(norms[b].v);
+    const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
+    const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
+    const __m256d num = _mm256_fmsub_pd(d1, n2, _mm256_mul_pd(d2, n1));
+    const __m256d g = _mm256_broadcast_sd(&s.g[k]);
+    const __m256d n12 = _mm256_mul_pd(n1, n2);
+    __m256d scale;
+    if constexpr (kModel == CoreModel::kVatistas) {
+      const __m256d q = _mm256_fmadd_pd(c2, c2, _mm256_broadcast_sd(&s.core[k]));
+      const __m256d rad = _mm256_max_pd(_mm256_mul_pd(_mm256_mul_pd(n12, n12), q), tiny);
+      scale = _mm256_div_pd(_mm256_mul_pd(g, num), _mm256_sqrt_pd(rad));
+    } else {
+      const __m256d den = _mm256_max_pd(_mm256_mul_pd(_mm256_broadcast_sd(&s.core[k]), n12), tiny);
+      const __m256d d = _mm256_div_pd(_mm256_set1_pd(1.0), den);
+      const __m256d xx = _mm256_mul_pd(_mm256_mul_pd(c2, d), n12);
+      scale = _mm256_mul_pd(_mm256_mul_pd(g, num), _mm256_mul_pd(oneMinusExpOverX(xx), d));
+    }
+    ux = _mm256_fmadd_pd(scale, cx, ux);
+    uy = _mm256_fmadd_pd(scale, cy, uy);
+    uz = _mm256_fmadd_pd(scale, cz, uz);
+  }
+  _mm256_storeu_pd(ox, ux);
+  _mm256_storeu_pd(oy, uy);
+  _mm256_storeu_pd(oz, uz);
+}
+
+template <CoreModel kModel>
+void runNodes(const SegmentPre& pre, const NodePre& np, std::size_t ns, const PointSoA& t, PointSoA& out,
+              int threads) {
+  const std::size_t nt = t.size();
+  const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>((nt + 3) / 4);
+  const int nthreads = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel num_threads(nthreads)
+  {
+    // Per-thread node distances of the current 4 targets, 32-byte aligned for aligned loads.
+    std::vector<Lane4> norms(np.x.size());
+#pragma omp for schedule(dynamic, 8)
+    for (std::ptrdiff_t b = 0; b < nb; ++b) {
+      const std::size_t i0 = static_cast<std::size_t>(b) * 4;
+      double px[4], py[4], pz[4], ox[4], oy[4], oz[4];
+      for (std::size_t l = 0; l < 4; ++l) {
+        const std::size_t i = std::min(i0 + l, nt - 1);
+        px[l] = t.x[i];
+        py[l] = t.y[i];
+        pz[l] = t.z[i];
+      }
+      nodeBlock<kModel>(pre, np, ns, norms.data(), px, py, pz, ox, oy, oz);
+      for (std::size_t l = 0; l < 4 && i0 + l < nt; ++l) {
+        out.x[i0 + l] = ox[l];
+        out.y[i0 + l] = oy[l];
+        out.z[i0 + l] = oz[l];
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void inducedVelocityAvx2(const SegmentSoA& s, const PointSoA& targets, CoreModel model, PointSoA& out,
+                         int threads) {
+  const std::size_t ns = s.size();
+  SegmentPre pre;
+  for (auto* v : {&pre.ax, &pre.ay, &pre.az, &pre.r0x, &pre.r0y, &pre.r0z, &pre.r0s, &pre.core, &pre.g}) {
+    v->resize(ns);
+  }
+  for (std::size_t k = 0; k < ns; ++k) {
+    pre.ax[k] = s.x1[k];
+    pre.ay[k] = s.y1[k];
+    pre.az[k] = s.z1[k];
+    pre.r0x[k] = s.x2[k] - s.x1[k];
+    pre.r0y[k] = s.y2[k] - s.y1[k];
+    pre.r0z[k] = s.z2[k] - s.z1[k];
+    pre.r0s[k] = pre.r0x[k] * pre.r0x[k] + pre.r0y[k] * pre.r0y[k] + pre.r0z[k] * pre.r0z[k];
+    const double t = s.core2[k] * pre.r0s[k];
+    pre.core[k] = model == CoreModel::kVatistas ? t * t : t;
+    pre.g[k] = s.gamma[k] * kInvFourPi;
+  }
+  out.resize(targets.size());
+  if (targets.size() == 0) return;
+  NodePre np;
+  if (buildNodes(s, np)) {
+    if (model == CoreModel::kVatistas) {
+      runNodes<CoreModel::kVatistas>(pre, np, ns, targets, out, threads);
+    } else {
+      runNodes<CoreModel::kLambOseen>(pre, np, ns, targets, out, threads);
+    }
+  } else if (model == CoreModel::kVatistas) {
+    run<CoreModel::kVatistas>(pre, ns, targets, out, threads);
+  } else {
+    run<CoreModel::kLambOseen>(pre, ns, targets, out, threads);
+  }
+}
+
+}  // namespace swashplate::vlm::detail

@@ -1,0 +1,145 @@
+// Unsteady vortex-lattice solver: vortex-ring lifting surfaces, a shed free (or prescribed) wake,
+// Kutta-Joukowski loads per station. Several surfaces (blades) and all their wakes interact.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <limits>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "solvers/aero/vlm/biot_savart.hpp"
+#include "solvers/aero/vlm/surface.hpp"
+
+namespace swashplate::vlm {
+
+enum class WakeConvection {
+  kAdamsBashforth2,  // free wake, one velocity evaluation per step (Euler on a node's first step)
+  kRungeKutta2,      // free wake, Heun: two evaluations per step
+  kEuler,            // free wake, forward Euler (what OLAF does)
+  kPrescribed,       // wake moves at free stream + prescribed_inflow; no wake-node evaluation
+};
+
+struct SolverOptions {
+  double density = 1.225;                // kg/m^3
+  double speed_of_sound = 340.3;         // m/s
+  double kinematic_viscosity = 1.46e-5;  // m^2/s, for the core growth
+  CoreModel core_model = CoreModel::kVatistas;
+  // Regularization scales with the element: core radius = fraction * min(panel span, panel chord).
+  double bound_core_fraction = 0.05;  // -, bound segments
+  double wake_core_fraction = 0.25;   // -, wake segments at shedding
+  // Squire core growth rc^2 = rc0^2 + 4 alpha delta nu age (alpha = 1.25643), delta = eddy factor.
+  double core_growth_delta = 100.0;  // -
+  WakeConvection convection = WakeConvection::kAdamsBashforth2;
+  Eigen::Vector3d prescribed_inflow = Eigen::Vector3d::Zero();  // m/s, inertial, kPrescribed only
+  // Far-wake truncation: rows older than max_wake_age (s) or beyond max_wake_rows are dropped.
+  double max_wake_age = std::numeric_limits<double>::infinity();  // s
+  int max_wake_rows = std::numeric_limits<int>::max();           // -
+  // Relative tolerance (of the lattice size) for "the lattice only moved rigidly": then the LU
+  // factorization of the influence matrix is reused.
+  double rigid_tolerance = 1e-9;  // -
+  int threads = 0;                // OpenMP threads for the kernels; <= 0: OpenMP default
+};
+
+// Load on one station, inertial, at its reference point (docs/FRAMES.md), acting on the structure.
+struct StationLoad {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // N
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // N m, about the reference point
+  Eigen::Vector3d force_unsteady = Eigen::Vector3d::Zero();  // N, the dGamma/dt part of force
+  double alpha = 0.0;  // rad, angle of attack of the relative flow at the bound vortices
+  double mach = 0.0;   // -
+  double circulation = 0.0;  // m^2/s, bound circulation of the column (the TE ring)
+};
+
+// The wake of one surface as plain data. Node rows r = 0..rows-1 (row 0 at the trailing edge,
+// newest), ns+1 nodes per row; ring rows r = 0..rows-2 between node rows r and r+1.
+struct WakeState {
+  int rows = 0;
+  std::vector<double> nodes;          // m, rows*(ns+1)*3, inertial
+  std::vector<double> gamma;          // m^2/s, (rows-1)*ns
+  std::vector<double> age;            // s, per node row
+  std::vector<double> core0;          // m, initial core radius per ring column (ns)
+  std::vector<double> velocity;       // m/s, rows*(ns+1)*3, at the last committed step
+  std::vector<double> velocity_prev;  // m/s, same layout, the step before (NaN where none)
+};
+
+// Everything the solver carries between steps. Copy to save, pass back to restore.
+struct SolverState {
+  std::vector<WakeState> wakes;                 // one per surface
+  std::vector<std::vector<double>> bound_gamma;  // m^2/s, per surface, nc*ns, index i*ns+j
+  int steps = 0;                                // committed steps
+  double time = 0.0;                            // s
+  double last_dt = 0.0;                         // s
+};
+
+class UvlmSolver {
+ public:
+  UvlmSolver(std::vector<SurfaceDefinition> surfaces, SolverOptions options);
+
+  // Advances to the new kinematics (one span per surface, one entry per station). dt (s) is the
+  // time since the last committed step, ignored on the first. free_stream: inertial air velocity
+  // (m/s). Convects and sheds the wake, solves for the bound circulation, computes the loads.
+  void step(std::span<const std::vector<StationKinematics>> kinematics, const Eigen::Vector3d& free_stream,
+            double dt);
+
+  // Classic steady VLM: a flat wake of length wake_length (m) along the free stream, with the
+  // Kutta condition implicit. Sets bound circulation and loads; the unsteady wake is untouched.
+  void solveSteady(std::span<const std::vector<StationKinematics>> kinematics, const Eigen::Vector3d& free_stream,
+                   double wake_length);
+
+  const std::vector<StationLoad>& loads(std::size_t surface) const { return loads_[surface]; }
+  const std::vector<double>& boundCirculation(std::size_t surface) const { return state_.bound_gamma[surface]; }
+  const Lattice& lattice(std::size_t surface) const { return lattices_[surface]; }
+  const WakeState& wake(std::size_t surface) const { return state_.wakes[surface]; }
+  std::size_t surfaceCount() const { return surfaces_.size(); }
+  // Induced velocity (m/s, without free stream) of the whole vortex system at the given points.
+  std::vector<Eigen::Vector3d> inducedVelocity(std::span<const Eigen::Vector3d> points) const;
+  // Number of LU factorizations so far (the rest were reused).
+  int factorizations() const { return factorizations_; }
+
+  // Replace the direct kernel (e.g. by a tree code). The evaluator must outlive the solver.
+  void setEvaluator(const VelocityEvaluator* evaluator) { evaluator_ = evaluator ? evaluator : &direct_; }
+
+  SolverState saveState() const { return state_; }
+  void restoreState(const SolverState& state);  // throws std::invalid_argument on size mismatch
+
+ private:
+  struct BoundOwner {
+    int surface;
+    int column_a;  // station owning the segment, or -1
+    int column_b;  // second station for a chordwise segment on an interior edge, or -1
+    int row;       // lattice row of a spanwise segment, -1 for a chordwise one
+  };
+  void buildLattices(std::span<const std::vector<StationKinematics>> kinematics);
+  void advanceWake(const Eigen::Vector3d& free_stream, double dt);
+  void shed(double dt);
+  // Bound segments of every surface; the trailing-edge line merges the first wake ring row of
+  // `wakes` when given (the two coincide). Records who owns each segment when owners is given.
+  void appendBoundSegments(SegmentSoA& s, const std::vector<WakeState>* wakes, std::vector<BoundOwner>* owners) const;
+  void appendWakeSegments(SegmentSoA& s, const std::vector<WakeState>& wakes, bool skip_first_row) const;
+  void appendWakeNodes(PointSoA& targets) const;
+  Eigen::MatrixXd influenceMatrix(const Eigen::Vector3d* steady_direction, double steady_length) const;
+  bool latticeMovedRigidly() const;
+  std::vector<Eigen::Vector3d> allNodes() const;
+  void computeLoads(const SegmentSoA& all, const PointSoA& velocity, const Eigen::Vector3d& free_stream,
+                    const std::vector<std::vector<double>>* previous_gamma, double dt);
+  double boundCore2(const Lattice& lat, int edge_or_column, bool chordwise) const;
+  double wakeCore2(const WakeState& w, int row_a, int row_b, double core0) const;
+
+  std::vector<SurfaceDefinition> surfaces_;
+  SolverOptions options_;
+  DirectEvaluator direct_;
+  const VelocityEvaluator* evaluator_;
+  std::vector<Lattice> lattices_;
+  std::vector<std::vector<StationLoad>> loads_;
+  SolverState state_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  std::vector<Eigen::Vector3d> lu_nodes_;  // lattice nodes when lu_ was factored
+  bool lu_valid_ = false;
+  int factorizations_ = 0;
+  std::size_t panels_ = 0;
+  std::vector<BoundOwner> bound_owner_;  // per bound segment in the last appendBoundSegments
+};
+
+}  // namespace swashplate::vlm
