@@ -181,6 +181,9 @@ class Runtime {
       epoch_ = config_->epoch;
       inputs_.fence(epoch_);
       signal_inputs_.fence(epoch_);
+      // Announce again with the model now known (the manifest and observers read it).
+      protocol::publish(announce_, protocol::Announcement{name(), options_.role, entry_->model(), hostName(), getpid(),
+                                                          kVersion, announcedSchemaHash()});
       server_ = factory_(case_, *entry_);
       channels_ = server_->sensorChannels();
       actuator_channels_ = server_->actuatorChannels();
