@@ -21,6 +21,9 @@
         <Peer address="127.0.0.1"/>
       </Peers>
       <LeaseDuration>${SWASHPLATE_DDS_LEASE:-4 s}</LeaseDuration>
+      <!-- Unicast discovery: a process that starts while another is starting may be learnt only at
+           the other's next announcement, so announce every second rather than every 30 s. -->
+      <SPDPInterval>1 s</SPDPInterval>
     </Discovery>
   </Domain>
 </CycloneDDS>

@@ -469,7 +469,7 @@ class Orchestrator {
       const auto announced = static_cast<uint32_t>(std::count_if(
           peers_by_name_.begin(), peers_by_name_.end(), [](const auto& p) { return p.second.alive; }));
       waiter_.waitUntil([&] { return command_writer_.matchedReaders() >= announced + (duplicate_ ? 1u : 0u); },
-                        Clock::now() + 2s, 5ms);
+                        Clock::now() + 5s, 5ms);
       send(Action::Finish, std::max(current_step_, 0));
       (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(1));
       writeManifest("failed");

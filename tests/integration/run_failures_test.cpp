@@ -49,6 +49,7 @@ TEST(BadInput, ServerWithAnotherSchemaHashIsRefusedByName) {
   auto aero = startSwashplate("mass2", {"serve", "aero", "--name", "mass2", "--domain", "52", "--config-timeout", "30",
                                         "--fake-schema-hash", "0123456789abcdef"},
                               dir / "mass2.log");
+  ASSERT_TRUE(eventually([&] { return contains(readFile(dir / "mass2.log"), "waiting for a run configuration"); }, 20s));
   const auto r = runSwashplate(runArgs(dir, "c.case", 52));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "participant 'mass2'")) << r.output;
