@@ -4,6 +4,11 @@ add_library(swashplate_adapters STATIC models.cpp testphysics/oscillator_servers
 target_include_directories(swashplate_adapters PUBLIC ${SWASHPLATE_SOURCE_DIR})
 target_link_libraries(swashplate_adapters PUBLIC swashplate_runtime swashplate_case swashplate_testphysics swashplate_strip
   PRIVATE swashplate_warnings)
+target_sources(swashplate_adapters PRIVATE aero/vlm_server.cpp)  # model "vlm"
+target_link_libraries(swashplate_adapters PUBLIC swashplate_vlm)
+target_sources(swashplate_adapters PRIVATE control/library_controller.cpp)  # model "library"
+target_link_libraries(swashplate_adapters PRIVATE swashplate_control ${CMAKE_DL_LIBS})
+add_subdirectory(control/examples)
 
 add_executable(swashplate cli/main.cpp)
 target_link_libraries(swashplate PRIVATE swashplate_adapters swashplate_launcher swashplate_orchestrator CLI11::CLI11

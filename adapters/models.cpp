@@ -1,6 +1,8 @@
 #include "adapters/models.hpp"
 
 #include "adapters/aero/strip_server.hpp"
+#include "adapters/aero/vlm_server.hpp"
+#include "adapters/control/library_controller.hpp"
 #include "adapters/control/pd_controller.hpp"
 #include "adapters/kinematics/prescribed_rotor.hpp"
 #include "adapters/testphysics/oscillator_servers.hpp"
@@ -36,7 +38,10 @@ const std::vector<ModelEntry>& registry() {
       {casefile::STRUCTURE, "null", casefile::Participant::kNullPhysics, makeNullStructure, noChannels},
       {casefile::AERO, "null", casefile::Participant::kNullPhysics, makeNullAero, noChannels},
       {casefile::AERO, "strip", casefile::Participant::kStripAero, makeStripAero, stripChannels},
+      {casefile::AERO, "vlm", casefile::Participant::kVlmAero, makeVlmAero, vlmChannels},
       {casefile::CONTROL, "pd", casefile::Participant::kPdController, makePdController, pdControllerSensorChannels},
+      {casefile::CONTROL, "library", casefile::Participant::kLibraryController, makeLibraryController,
+       libraryControllerSensorChannels},
       {casefile::STRUCTURE, "prescribed_rotor", casefile::Participant::kPrescribedRotor, makePrescribedRotor,
        prescribedRotorChannels},
   };

@@ -22,3 +22,5 @@ set_tests_properties(control_pd_closed_loop_dds PROPERTIES LABELS "validation;in
 add_test(NAME hub_multihost_two_hosts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost/two_hosts.sh $<TARGET_FILE:swashplate>)
 set_tests_properties(hub_multihost_two_hosts PROPERTIES LABELS "integration;multihost" SKIP_RETURN_CODE 77 TIMEOUT 120)
 add_subdirectory(strip)
+add_subdirectory(vlm)
+add_subdirectory(control)

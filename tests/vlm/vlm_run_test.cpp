@@ -1,0 +1,98 @@
+// The vortex-lattice aero server and the prescribed-rotor player as real processes over loopback
+// DDS (`swashplate run`), on DDS domains 170..179, one per test.
+#include "tests/support/run_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+namespace swashplate::testing {
+namespace {
+
+std::filesystem::path sourceRoot() { return SWASHPLATE_SOURCE_ROOT; }
+std::filesystem::path hoverCase() { return sourceRoot() / "cases" / "vlm_hover.case"; }
+bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+// The rotor of cases/vlm_hover.case (that of strip_hover.case): sigma = 0.08, 6 deg collective.
+constexpr double kSigma = 0.08;
+constexpr double kTheta = 6.0 * std::numbers::pi / 180.0;  // rad
+
+// Uniform-inflow blade-element momentum closed form, CT = sigma a/2 (theta/3 - lambda/2),
+// lambda = sqrt(CT/2), a = 2 pi: 2 lambda^2 + (sigma a/4) lambda - sigma a theta/6 = 0.
+double closedFormHoverCt() {
+  const double sigma_a = kSigma * 2.0 * std::numbers::pi;
+  const double b = sigma_a / 4.0;
+  const double lambda = (-b + std::sqrt(b * b + 8.0 * sigma_a * kTheta / 6.0)) / 4.0;
+  return 2.0 * lambda * lambda;
+}
+
+TEST(VlmValidation, HoverCtAgainstMomentumTheory) {
+  TempDir dir("vlm-hover");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = runSwashplate({"run", hoverCase().string(), "--output", (dir / "out").string(), "--domain", "170", "-q"});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Csv csv = readCsv(dir / "out" / "histories.csv");
+  ASSERT_EQ(csv.rows.size(), 246u);  // levels 0..245 of 22.5 deg
+  EXPECT_EQ(csv.units[csv.column("aero.ct")], "-");
+  EXPECT_EQ(csv.units[csv.column("aero.gamma_r75")], "m^2/s");
+  // Mean over the last quarter revolution (one blade passage of 4 blades: 4 steps of 22.5 deg).
+  constexpr std::size_t kPassage = 4;
+  double ct = 0.0, cq = 0.0;
+  for (std::size_t k = csv.rows.size() - kPassage; k < csv.rows.size(); ++k) {
+    ct += csv.rows[k][csv.column("aero.ct")] / kPassage;
+    cq += csv.rows[k][csv.column("aero.cq")] / kPassage;
+  }
+  const double ct_ref = closedFormHoverCt();
+  // After the first revolution (16 steps): the wake is one turn long and induces little yet.
+  const double ct_rev1 = csv.rows[16][csv.column("aero.ct")];
+  const double error = ct / ct_ref - 1.0;
+  std::printf("[vlm hover over DDS] CT = %.5e (after 1 rev %.5e) vs closed form %.5e (err %+.2f%%); "
+              "CQ = %.4e (closed-form induced CT lambda %.4e); alpha_r75 %.2f deg; run %.2f s\n",
+              ct, ct_rev1, ct_ref, 100.0 * error, cq, ct_ref * std::sqrt(ct_ref / 2.0),
+              csv.rows.back()[csv.column("aero.alpha_r75")], seconds);
+  // A young wake induces less than the momentum value, so CT starts well above it.
+  EXPECT_GT(ct_rev1, 1.2 * ct_ref);
+  // TOLERANCE 3%. The wake descends at the momentum induced velocity (cases/vlm_hover.case), so
+  // the lattice reproduces momentum theory up to two corrections of opposite sign: tip loss (4
+  // blades, lambda = 0.042: Prandtl B = 1 - sqrt(2 CT)/N = 0.979, a few % less CT) and the 4R wake
+  // (the missing far wake, R^2/(2 L^2) = 3% of the inflow, is about 4.5% more CT). Measured here:
+  // +0.5% at 4R (15 and 22.5 deg steps alike), and -0.2% extrapolated to an infinite wake (CT - CT_inf ~ 1/L^2 between 2R and
+  // 4R). 3% still catches a wrong wake speed (2 v: about +15%) or lost blade interaction.
+  EXPECT_NEAR(error, 0.0, 0.03);
+  // Induced power: CQ above the ideal CT lambda (non-uniform inflow, tip loss), below 1.25 of it.
+  const double cq_ideal = ct_ref * std::sqrt(ct_ref / 2.0);
+  EXPECT_GT(cq, cq_ideal);
+  EXPECT_LT(cq, 1.25 * cq_ideal);
+  // The sample section sees positive lift: alpha (docs/FRAMES.md sign) between 0 and the collective.
+  EXPECT_GT(csv.rows.back()[csv.column("aero.alpha_r75")], 0.0);
+  EXPECT_LT(csv.rows.back()[csv.column("aero.alpha_r75")], 6.0);
+}
+
+TEST(VlmBadInput, ZeroChordwisePanelsFailsNamingTheField) {
+  TempDir dir("vlm-panels");
+  std::string text = readFile(hoverCase());
+  const std::string panels = "chordwise_panels: 1";
+  ASSERT_NE(text.find(panels), std::string::npos);
+  text.replace(text.find(panels), panels.size(), "chordwise_panels: 0");
+  const std::string path = "../solvers/aero/strip/data/linear_2pi.c81";  // absolute from the copy
+  text.replace(text.find(path), path.size(), (sourceRoot() / "solvers/aero/strip/data/linear_2pi.c81").string());
+  writeFile(dir / "bad.case", text);
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = runSwashplate({"run", (dir / "bad.case").string(), "--output", (dir / "out").string(), "--domain",
+                                "171", "-q"});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "'aero'")) << r.output;
+  EXPECT_TRUE(contains(r.output, "vlm_aero.chordwise_panels must be >= 1")) << r.output;
+  EXPECT_LT(seconds, 15.0) << "a bad configuration must stop the run at step 0, not after the startup timeout";
+  EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "chordwise_panels")) << readFile(dir / "out" / "summary.txt");
+}
+
+}  // namespace
+}  // namespace swashplate::testing
