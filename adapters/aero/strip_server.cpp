@@ -1,5 +1,7 @@
 #include "adapters/aero/strip_server.hpp"
 
+#include "adapters/aero/case_aero_inputs.hpp"
+
 #include "case.pb.h"
 #include "hub/protocol/layout.hpp"
 #include "solvers/aero/strip/airfoil_table.hpp"
@@ -46,16 +48,14 @@ struct Evaluation {
 
 class StripServer final : public runtime::Server {
  public:
-  StripServer(const casefile::Case& c, const casefile::Participant& p) : name_(p.name()) {
+  StripServer(const casefile::Case& c, const casefile::Participant& p)
+      : name_(p.name()), airfoils_(c, fmt::format("participant '{}' (model strip)", p.name())), gust_(c.flight()) {
     const casefile::StripAero& cfg = p.strip_aero();
     const casefile::FlightCondition& flight = c.flight();
     atmosphere_.density = flight.density() > 0 ? flight.density() : 1.225;
     atmosphere_.speed_of_sound = flight.speed_of_sound() > 0 ? flight.speed_of_sound() : 340.3;
     atmosphere_.viscosity = flight.viscosity() > 0 ? flight.viscosity() : 1.81e-5;
     free_stream_ = vec(flight.free_stream());
-    gust_amplitude_ = vec(flight.gust().amplitude());
-    gust_start_ = flight.gust().start();
-    gust_duration_ = flight.gust().duration();
 
     if (!casefile::StripInflow_IsValid(cfg.inflow()) || !casefile::StripUnsteady_IsValid(cfg.unsteady()))
       fail("strip_aero.inflow or strip_aero.unsteady has an unknown enum value");
@@ -95,7 +95,7 @@ class StripServer final : public runtime::Server {
       for (int k = 0; k < surface->stations_size(); ++k) {
         const casefile::Station& st = surface->stations(k);
         stations.push_back({st.span_start(), st.span_end(), st.chord(), st.twist_deg() * kDeg,
-                            &table(c, st.airfoil(), surface_name, k)});
+                            &airfoils_.table(st.airfoil(), surface_name, k)});
       }
       surfaces_.push_back({surface_name, strip::StripSurface(stations, atmosphere_, options_), {}, {}});
     }
@@ -139,37 +139,7 @@ class StripServer final : public runtime::Server {
     throw std::invalid_argument(fmt::format("participant '{}' (model strip): {}", name_, message));
   }
 
-  // The parsed table of an airfoil named by a station; parse errors name the file and line.
-  const strip::AirfoilTable& table(const casefile::Case& c, const std::string& name, const std::string& surface,
-                                   int station) {
-    if (auto it = tables_.find(name); it != tables_.end()) return *it->second;
-    std::string known;
-    for (const auto& a : c.airfoils()) {
-      if (a.name() != name) {
-        known += (known.empty() ? "'" : ", '") + a.name() + "'";
-        continue;
-      }
-      if (a.content().empty())
-        fail(fmt::format("airfoil '{}' ({}) has no content: the case must be loaded by `swashplate run`, which "
-                         "reads the table files into it",
-                         name, a.path()));
-      std::istringstream text(a.content());
-      try {
-        auto parsed = std::make_unique<strip::AirfoilTable>(strip::AirfoilTable::parse(text, a.path()));
-        return *tables_.emplace(name, std::move(parsed)).first->second;
-      } catch (const std::exception& e) {
-        fail(fmt::format("airfoil '{}': {}", name, e.what()));
-      }
-    }
-    fail(fmt::format("surface '{}' station {}: airfoil '{}' is not among the case's airfoils ({})", surface, station,
-                     name, known.empty() ? std::string("none defined") : "known: " + known));
-  }
 
-  Vector3d gust(double t) const {
-    if (gust_amplitude_.isZero() || !(gust_duration_ > 0.0) || t < gust_start_ || t > gust_start_ + gust_duration_)
-      return Vector3d::Zero();
-    return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t - gust_start_) / gust_duration_)) * gust_amplitude_;
-  }
 
   void decode(const runtime::StepInputs& in) {
     for (Surface& s : surfaces_) {
@@ -257,7 +227,7 @@ class StripServer final : public runtime::Server {
 
   void evaluate(const runtime::StepInputs& in, double dt, runtime::StepOutputs& out) {
     decode(in);
-    const Vector3d wind = free_stream_ + gust(in.time);
+    const Vector3d wind = free_stream_ + gust_.at(in.time);
     const double vt = disk_.tipSpeed();
     const double axial = wind.dot(disk_.axis);
     const double mu_z = -axial / vt;
@@ -421,6 +391,8 @@ class StripServer final : public runtime::Server {
   }
 
   std::string name_;
+  CaseAirfoils airfoils_;  // stable table addresses for the solver
+  Gust gust_;
   strip::Atmosphere atmosphere_;
   strip::SectionOptions options_;
   strip::RotorDisk disk_;
@@ -429,10 +401,6 @@ class StripServer final : public runtime::Server {
   double root_cutout_ = 0.0;
   casefile::StripInflow inflow_ = casefile::UNIFORM_MOMENTUM;
   Vector3d free_stream_ = Vector3d::Zero();
-  Vector3d gust_amplitude_ = Vector3d::Zero();
-  double gust_start_ = 0.0;
-  double gust_duration_ = 0.0;
-  std::map<std::string, std::unique_ptr<strip::AirfoilTable>> tables_;  // stable addresses for StationGeometry
   std::vector<Surface> surfaces_;
   std::vector<std::size_t> samples_;
   std::vector<double> sample_inflow_;

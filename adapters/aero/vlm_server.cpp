@@ -1,5 +1,7 @@
 #include "adapters/aero/vlm_server.hpp"
 
+#include "adapters/aero/case_aero_inputs.hpp"
+
 #include "case.pb.h"
 #include "hub/protocol/layout.hpp"
 #include "solvers/aero/strip/airfoil_table.hpp"
@@ -35,7 +37,8 @@ Vector3d read3(const double* p) { return {p[0], p[1], p[2]}; }
 
 class VlmServer final : public runtime::Server {
  public:
-  VlmServer(const casefile::Case& c, const casefile::Participant& p) : name_(p.name()) {
+  VlmServer(const casefile::Case& c, const casefile::Participant& p)
+      : name_(p.name()), airfoils_(c, fmt::format("participant '{}' (model vlm)", p.name())), gust_(c.flight()) {
     const casefile::VlmAero& cfg = p.vlm_aero();
     if (cfg.chordwise_panels() < 1)
       fail(fmt::format("vlm_aero.chordwise_panels must be >= 1 (panels per chord), found {}", cfg.chordwise_panels()));
@@ -79,9 +82,6 @@ class VlmServer final : public runtime::Server {
     }
     density_ = options.density;
     free_stream_ = vec(flight.free_stream());
-    gust_amplitude_ = vec(flight.gust().amplitude());
-    gust_start_ = flight.gust().start();
-    gust_duration_ = flight.gust().duration();
 
     disk_.radius = cfg.radius();
     disk_.omega = cfg.rotor_speed();
@@ -113,7 +113,7 @@ class VlmServer final : public runtime::Server {
                            surface_name, k, st.span_start(), st.span_end(), st.chord()));
         def.stations.push_back({st.reference_point().x(), st.span_start(), st.span_end(), st.chord(),
                                 st.twist_deg() * kDeg});
-        tables.push_back(&table(c, st.airfoil(), surface_name, k));
+        tables.push_back(&airfoils_.table(st.airfoil(), surface_name, k));
       }
       definitions.push_back(std::move(def));
       surface_tables_.push_back(std::move(tables));
@@ -178,38 +178,7 @@ class VlmServer final : public runtime::Server {
     }
   }
 
-  // The parsed table of an airfoil named by a station, through the strip solver's parser (the
-  // same tables and error messages as the strip server); parse errors name the file and line.
-  const strip::AirfoilTable& table(const casefile::Case& c, const std::string& name, const std::string& surface,
-                                   int station) {
-    if (auto it = tables_.find(name); it != tables_.end()) return *it->second;
-    std::string known;
-    for (const auto& a : c.airfoils()) {
-      if (a.name() != name) {
-        known += (known.empty() ? "'" : ", '") + a.name() + "'";
-        continue;
-      }
-      if (a.content().empty())
-        fail(fmt::format("airfoil '{}' ({}) has no content: the case must be loaded by `swashplate run`, which "
-                         "reads the table files into it",
-                         name, a.path()));
-      std::istringstream text(a.content());
-      try {
-        auto parsed = std::make_unique<strip::AirfoilTable>(strip::AirfoilTable::parse(text, a.path()));
-        return *tables_.emplace(name, std::move(parsed)).first->second;
-      } catch (const std::exception& e) {
-        fail(fmt::format("airfoil '{}': {}", name, e.what()));
-      }
-    }
-    fail(fmt::format("surface '{}' station {}: airfoil '{}' is not among the case's airfoils ({})", surface, station,
-                     name, known.empty() ? std::string("none defined") : "known: " + known));
-  }
 
-  Vector3d gust(double t) const {
-    if (gust_amplitude_.isZero() || !(gust_duration_ > 0.0) || t < gust_start_ || t > gust_start_ + gust_duration_)
-      return Vector3d::Zero();
-    return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t - gust_start_) / gust_duration_)) * gust_amplitude_;
-  }
 
   void decode(const runtime::StepInputs& in) {
     for (Surface& s : surfaces_) {
@@ -250,7 +219,7 @@ class VlmServer final : public runtime::Server {
     // dt = 0 after the first step would shed a zero-length wake row (a degenerate ring): keep
     // the loads of the same kinematics instead.
     if (!stepped_ || dt > 0.0) {
-      solver_->step(kinematics, free_stream_ + gust(in.time), dt);
+      solver_->step(kinematics, free_stream_ + gust_.at(in.time), dt);
       stepped_ = true;
     }
     last_time_ = in.time;
@@ -282,13 +251,11 @@ class VlmServer final : public runtime::Server {
   }
 
   std::string name_;
+  CaseAirfoils airfoils_;  // stable table addresses for the solver
+  Gust gust_;
   double density_ = 1.225;         // kg/m^3
   strip::RotorDisk disk_;
   Vector3d free_stream_ = Vector3d::Zero();
-  Vector3d gust_amplitude_ = Vector3d::Zero();
-  double gust_start_ = 0.0;
-  double gust_duration_ = 0.0;
-  std::map<std::string, std::unique_ptr<strip::AirfoilTable>> tables_;  // stable addresses for the drag callbacks
   std::vector<std::vector<const strip::AirfoilTable*>> surface_tables_;
   std::vector<Surface> surfaces_;
   std::unique_ptr<vlm::UvlmSolver> solver_;

@@ -1,0 +1,54 @@
+#include "adapters/aero/case_aero_inputs.hpp"
+
+#include "case.pb.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace swashplate::adapters {
+
+CaseAirfoils::CaseAirfoils(const casefile::Case& c, std::string who) : case_(c), who_(std::move(who)) {}
+
+const strip::AirfoilTable& CaseAirfoils::table(const std::string& name, const std::string& surface, int station) {
+  if (auto it = tables_.find(name); it != tables_.end()) return *it->second;
+  const auto fail = [&](const std::string& message) {
+    throw std::invalid_argument(fmt::format("{}: {}", who_, message));
+  };
+  std::string known;
+  for (const auto& a : case_.airfoils()) {
+    if (a.name() != name) {
+      known += (known.empty() ? "'" : ", '") + a.name() + "'";
+      continue;
+    }
+    if (a.content().empty())
+      fail(fmt::format("airfoil '{}' ({}) has no content: the case must be loaded by `swashplate run`, which "
+                       "reads the table files into it",
+                       name, a.path()));
+    std::istringstream text(a.content());
+    try {
+      auto parsed = std::make_unique<strip::AirfoilTable>(strip::AirfoilTable::parse(text, a.path()));
+      return *tables_.emplace(name, std::move(parsed)).first->second;
+    } catch (const std::exception& e) {
+      fail(fmt::format("airfoil '{}': {}", name, e.what()));
+    }
+  }
+  fail(fmt::format("surface '{}' station {}: airfoil '{}' is not among the case's airfoils ({})", surface, station,
+                   name, known.empty() ? std::string("none defined") : "known: " + known));
+  throw std::logic_error("unreachable");
+}
+
+Gust::Gust(const casefile::FlightCondition& flight)
+    : amplitude_(flight.gust().amplitude().x(), flight.gust().amplitude().y(), flight.gust().amplitude().z()),
+      start_(flight.gust().start()),
+      duration_(flight.gust().duration()) {}
+
+Eigen::Vector3d Gust::at(double t) const {
+  if (amplitude_.isZero() || !(duration_ > 0.0) || t < start_ || t > start_ + duration_) return Eigen::Vector3d::Zero();
+  return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t - start_) / duration_)) * amplitude_;
+}
+
+}  // namespace swashplate::adapters

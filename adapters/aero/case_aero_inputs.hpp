@@ -1,0 +1,48 @@
+// What every aero server takes from the case besides its own configuration: the airfoil tables
+// (inlined into the case by the loader) and the flight condition's gust. One place, so strip
+// theory and the vortex lattice read the same tables and see the same gust.
+#pragma once
+
+#include "solvers/aero/strip/airfoil_table.hpp"
+
+#include <Eigen/Core>
+
+#include <map>
+#include <memory>
+#include <string>
+
+namespace swashplate::casefile {
+class Case;
+class FlightCondition;
+}  // namespace swashplate::casefile
+
+namespace swashplate::adapters {
+
+class CaseAirfoils {
+ public:
+  // `who` prefixes every message, e.g. "participant 'aero' (model strip)".
+  CaseAirfoils(const casefile::Case& c, std::string who);
+  // The parsed table named by a station, parsed once; the reference stays valid for the
+  // lifetime of this object. Throws std::invalid_argument naming the surface, the station, and
+  // the airfoils the case does define, or the table's file and line for a parse error.
+  const strip::AirfoilTable& table(const std::string& name, const std::string& surface, int station);
+
+ private:
+  const casefile::Case& case_;
+  std::string who_;
+  std::map<std::string, std::unique_ptr<strip::AirfoilTable>> tables_;
+};
+
+// The 1-cosine gust of the flight condition (m/s, inertial); zero outside its window.
+class Gust {
+ public:
+  explicit Gust(const casefile::FlightCondition& flight);
+  Eigen::Vector3d at(double t) const;
+
+ private:
+  Eigen::Vector3d amplitude_ = Eigen::Vector3d::Zero();
+  double start_ = 0.0;
+  double duration_ = 0.0;
+};
+
+}  // namespace swashplate::adapters
