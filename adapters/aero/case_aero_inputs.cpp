@@ -51,4 +51,12 @@ Eigen::Vector3d Gust::at(double t) const {
   return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t - start_) / duration_)) * amplitude_;
 }
 
+std::vector<protocol::Channel> rotorPerformanceChannels() {
+  return {{"thrust", "N", "rotor thrust along rotor_axis, all surfaces"},
+          {"torque", "N m", "shaft torque needed to hold the rotor speed (minus the aero moment about rotor_axis)"},
+          {"power", "W", "torque times rotor_speed"},
+          {"ct", "-", "thrust coefficient T / (rho pi R^2 (Omega R)^2)"},
+          {"cq", "-", "torque coefficient Q / (rho pi R^2 (Omega R)^2 R) (= C_P)"}};
+}
+
 }  // namespace swashplate::adapters

@@ -5,8 +5,11 @@
 
 #include "solvers/aero/strip/airfoil_table.hpp"
 
+#include "hub/protocol/messages.hpp"
+
 #include <Eigen/Core>
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -44,5 +47,14 @@ class Gust {
   double start_ = 0.0;
   double duration_ = 0.0;
 };
+
+// Rotor channels every rotor aero server publishes first, with the same names and meanings:
+// thrust, torque, power, ct, cq.
+std::vector<protocol::Channel> rotorPerformanceChannels();
+
+// The spanwise stations a server samples for its per-section channels (first surface, the
+// station nearest each r/R), and the channel-name suffix of each.
+inline constexpr std::array<double, 4> kSampleRadii{0.25, 0.50, 0.75, 0.95};
+inline constexpr std::array<const char*, 4> kSampleTags{"r25", "r50", "r75", "r95"};
 
 }  // namespace swashplate::adapters

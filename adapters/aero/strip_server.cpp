@@ -31,8 +31,6 @@ using Eigen::Vector3d;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 // Sample stations for the per-section channels: r/R of the first surface, and their channel tags.
-constexpr std::array<double, 4> kSampleRadii{0.25, 0.50, 0.75, 0.95};
-constexpr std::array<const char*, 4> kSampleTags{"r25", "r50", "r75", "r95"};
 constexpr double kInflowTolerance = 1e-12;  // -, on the inflow ratio: far below any output's precision
 constexpr int kMaxInflowIterations = 50;
 
@@ -416,13 +414,8 @@ class StripServer final : public runtime::Server {
 }  // namespace
 
 std::vector<protocol::Channel> stripChannels() {
-  std::vector<protocol::Channel> channels{
-      {"thrust", "N", "rotor thrust along rotor_axis, all surfaces"},
-      {"torque", "N m", "shaft torque needed to hold the rotor speed (minus the aero moment about rotor_axis)"},
-      {"power", "W", "torque times rotor_speed"},
-      {"ct", "-", "thrust coefficient T / (rho pi R^2 (Omega R)^2)"},
-      {"cq", "-", "torque coefficient Q / (rho pi R^2 (Omega R)^2 R) (= C_P)"},
-      {"lambda_i", "-", "mean induced inflow ratio, positive down through the disk (0 for NO_INFLOW)"}};
+  std::vector<protocol::Channel> channels = rotorPerformanceChannels();
+  channels.push_back({"lambda_i", "-", "mean induced inflow ratio, positive down through the disk (0 for NO_INFLOW)"});
   for (std::size_t k = 0; k < kSampleTags.size(); ++k) {
     const std::string tag = kSampleTags[k];
     const std::string where = fmt::format("first surface, station nearest r/R = {:.2f}", kSampleRadii[k]);

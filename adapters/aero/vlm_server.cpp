@@ -29,8 +29,6 @@ using Eigen::Vector3d;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 // Same sample radii and tags as the strip server, so the two servers' channels line up.
-constexpr std::array<double, 4> kSampleRadii{0.25, 0.50, 0.75, 0.95};
-constexpr std::array<const char*, 4> kSampleTags{"r25", "r50", "r75", "r95"};
 
 Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
 Vector3d read3(const double* p) { return {p[0], p[1], p[2]}; }
@@ -267,12 +265,7 @@ class VlmServer final : public runtime::Server {
 }  // namespace
 
 std::vector<protocol::Channel> vlmChannels() {
-  std::vector<protocol::Channel> channels{
-      {"thrust", "N", "rotor thrust along rotor_axis, all surfaces"},
-      {"torque", "N m", "shaft torque needed to hold the rotor speed (minus the aero moment about rotor_axis)"},
-      {"power", "W", "torque times rotor_speed"},
-      {"ct", "-", "thrust coefficient T / (rho pi R^2 (Omega R)^2)"},
-      {"cq", "-", "torque coefficient Q / (rho pi R^2 (Omega R)^2 R) (= C_P)"}};
+  std::vector<protocol::Channel> channels = rotorPerformanceChannels();
   for (std::size_t k = 0; k < kSampleTags.size(); ++k) {
     const std::string tag = kSampleTags[k];
     const std::string where = fmt::format("first surface, station nearest r/R = {:.2f}", kSampleRadii[k]);
