@@ -51,6 +51,16 @@ Eigen::Vector3d Gust::at(double t) const {
   return 0.5 * (1.0 - std::cos(2.0 * std::numbers::pi * (t - start_) / duration_)) * amplitude_;
 }
 
+Eigen::Quaterniond unitOrientation(const double* q, const std::string& surface, std::size_t station) {
+  Eigen::Quaterniond orientation(q[0], q[1], q[2], q[3]);
+  const double norm = orientation.norm();
+  if (!(std::abs(norm - 1.0) <= 1e-6))
+    throw std::runtime_error(fmt::format("kinematics of surface '{}' station {}: orientation quaternion has norm {}, "
+                                         "expected a unit quaternion",
+                                         surface, station, norm));
+  return orientation.normalized();
+}
+
 std::vector<protocol::Channel> rotorPerformanceChannels() {
   return {{"thrust", "N", "rotor thrust along rotor_axis, all surfaces"},
           {"torque", "N m", "shaft torque needed to hold the rotor speed (minus the aero moment about rotor_axis)"},

@@ -8,6 +8,7 @@
 #include "hub/protocol/messages.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <array>
 #include <map>
@@ -47,6 +48,14 @@ class Gust {
   double start_ = 0.0;
   double duration_ = 0.0;
 };
+
+// Reads a 3-vector of the flat node layout (hub/protocol/layout.hpp).
+inline Eigen::Vector3d read3(const double* p) { return {p[0], p[1], p[2]}; }
+
+// The station orientation of a kinematics record (w, x, y, z at `q`), which must be a unit
+// quaternion: normalizing a wrong one silently would hide a bug upstream. Throws
+// std::runtime_error naming the surface and station otherwise; returns it normalized.
+Eigen::Quaterniond unitOrientation(const double* q, const std::string& surface, std::size_t station);
 
 // Rotor channels every rotor aero server publishes first, with the same names and meanings:
 // thrust, torque, power, ct, cq.

@@ -35,7 +35,6 @@ constexpr double kInflowTolerance = 1e-12;  // -, on the inflow ratio: far below
 constexpr int kMaxInflowIterations = 50;
 
 Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-Vector3d read3(const double* p) { return {p[0], p[1], p[2]}; }
 
 // Everything a rotor-level sum needs from one evaluation of all surfaces.
 struct Evaluation {
@@ -151,15 +150,7 @@ class StripServer final : public runtime::Server {
         const double* d = data.data() + i * kin::kStride;
         strip::StationKinematics& k = s.kinematics[i];
         k.position = read3(d + kin::kPosition);
-        const double* q = d + kin::kOrientation;
-        k.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-        const double norm = k.orientation.norm();
-        // A non-unit quaternion is a bug upstream; normalizing it silently would hide it.
-        if (!(std::abs(norm - 1.0) <= 1e-6))
-          throw std::runtime_error(fmt::format("kinematics of surface '{}' station {}: orientation quaternion has "
-                                               "norm {}, expected a unit quaternion",
-                                               s.name, i, norm));
-        k.orientation.normalize();
+        k.orientation = unitOrientation(d + kin::kOrientation, s.name, i);
         k.velocity = read3(d + kin::kVelocity);
         k.angular_velocity = read3(d + kin::kAngularVelocity);
         k.acceleration = read3(d + kin::kAcceleration);

@@ -31,7 +31,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // Same sample radii and tags as the strip server, so the two servers' channels line up.
 
 Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-Vector3d read3(const double* p) { return {p[0], p[1], p[2]}; }
 
 class VlmServer final : public runtime::Server {
  public:
@@ -196,14 +195,7 @@ class VlmServer final : public runtime::Server {
                                                  s.name, i, k, d[k]));
         vlm::StationKinematics& k = s.kinematics[i];
         k.position = read3(d + kin::kPosition);
-        const double* q = d + kin::kOrientation;
-        k.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-        const double norm = k.orientation.norm();
-        if (!(std::abs(norm - 1.0) <= 1e-6))
-          throw std::runtime_error(fmt::format("kinematics of surface '{}' station {}: orientation quaternion has "
-                                               "norm {}, expected a unit quaternion",
-                                               s.name, i, norm));
-        k.orientation.normalize();
+        k.orientation = unitOrientation(d + kin::kOrientation, s.name, i);
         k.velocity = read3(d + kin::kVelocity);
         k.angular_velocity = read3(d + kin::kAngularVelocity);
       }

@@ -382,7 +382,7 @@ class Runtime {
   // the surfaces it loads; control: the sensors of every other participant.
   StepInputs gatherInputs(int32_t level, double time) {
     // Parallel step 0 reads the level-0 inputs again, which INITIALIZE already consumed.
-    if (last_inputs_ && last_inputs_->level == level) return *last_inputs_;
+    if (level == 0 && level0_inputs_) return *level0_inputs_;
     StepInputs in{level, time, {}, {}};
     const protocol::TagKey want{epoch_, level, 0};
     const auto& surfaces = entry_->surfaces();
@@ -415,7 +415,7 @@ class Runtime {
       in.surfaces.emplace(s, std::move(data));
     }
     inputs_.consumedBefore(level);
-    last_inputs_ = in;
+    if (level == 0) level0_inputs_ = in;  // only parallel step 0 asks for a level again
     return in;
   }
 
@@ -527,7 +527,7 @@ class Runtime {
 
   std::optional<protocol::RunConfig> config_;
   std::deque<protocol::StepCommand> commands_;
-  std::optional<StepInputs> last_inputs_;
+  std::optional<StepInputs> level0_inputs_;
   protocol::TaggedInbox<std::vector<double>> inputs_;
   std::map<std::string, std::string> peer_roles_;
   bool orchestrator_lost_ = false;
