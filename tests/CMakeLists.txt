@@ -7,7 +7,7 @@ target_link_libraries(swashplate_test_support PUBLIC swashplate_launcher GTest::
 add_dependencies(swashplate_test_support swashplate)
 
 add_executable(integration_tests integration/oscillator_run_test.cpp integration/run_failures_test.cpp
-  integration/control_loop_test.cpp)
+  integration/control_loop_test.cpp integration/ctl_test.cpp)
 target_link_libraries(integration_tests PRIVATE swashplate_test_support swashplate_testphysics GTest::gtest_main
   Eigen3::Eigen swashplate_warnings)
 

@@ -1,10 +1,11 @@
-// swashplate: `run CASE`, `replay CASE --recording FILE`, `serve ROLE`, `check CASE`, `version`.
+// swashplate: `run CASE`, `replay CASE --recording FILE`, `serve ROLE`, `check CASE`, `ctl ACTION`, `version`.
 #include "adapters/models.hpp"
 #include "case.pb.h"
 #include "hub/case/case_files.hpp"
 #include "hub/case/case_loader.hpp"
 #include "hub/case/case_validation.hpp"
 #include "hub/launcher/launcher.hpp"
+#include "hub/orchestrator/ctl_client.hpp"
 #include "hub/orchestrator/orchestrator.hpp"
 #include "hub/orchestrator/recording.hpp"
 #include "hub/runtime/node.hpp"
@@ -143,7 +144,8 @@ int runCase(const std::string& path, const std::string& output, std::optional<ui
     code = 1;
   }
   // After FINISH the servers exit by themselves; after a failure they may be stuck, so wait less.
-  launcher.stopAll(code == 0 ? std::chrono::seconds(5) : std::chrono::seconds(2));
+  const bool clean = code == 0 || code == orchestrator::kExitStoppedByCtl;
+  launcher.stopAll(clean ? std::chrono::seconds(5) : std::chrono::seconds(2));
   return code;
 }
 
@@ -200,6 +202,20 @@ int main(int argc, char** argv) {
   serve->add_option("--fake-schema-hash", serve_options.schema_hash_override,
                     "TESTING ONLY: announce this schema hash instead of the build's")->group("");
 
+  orchestrator::CtlOptions ctl_options;
+  auto* ctl = app.add_subcommand("ctl",
+                                 "control a running run over DDS: status, pause, resume, swap, stop (applied at the next "
+                                 "step boundary); exit 0 accepted, 1 refused, 2 bad input, 3 no run found, 4 no reply");
+  ctl->add_option("action", ctl_options.action, "status, pause, resume, swap or stop")
+      ->required()
+      ->check(CLI::IsMember({"status", "pause", "resume", "swap", "stop"}));
+  ctl->add_option("argument", ctl_options.argument, "swap: the aero server to make active");
+  ctl->add_option("--domain", ctl_options.domain, "DDS domain id of the run")->check(CLI::Range(0, 230));
+  ctl->add_option("--run", ctl_options.run, "run name (the case's name); needed when several runs share the domain");
+  ctl->add_option("--timeout", ctl_options.timeout, "seconds to wait for the reply (finding the run: at most 3 s)")
+      ->check(CLI::PositiveNumber);
+  ctl->add_option("--dds-profile", ctl_options.profile, "loopback (default), lan, or a Cyclone DDS XML file");
+
   app.add_subcommand("version", "print version and schema hash");
 
   CLI11_PARSE(app, argc, argv);
@@ -217,6 +233,7 @@ int main(int argc, char** argv) {
                loaded->value.time().dt());
     return 0;
   }
+  if (ctl->parsed()) return orchestrator::runCtl(ctl_options);
   if (run->parsed()) {
     setUpLogging("run", verbose);
     return runCase(case_path, output, domain, profile, quiet);

@@ -3,6 +3,7 @@
 #include "case.pb.h"
 #include "hub/orchestrator/pacing.hpp"
 #include "hub/orchestrator/recording.hpp"
+#include "hub/orchestrator/run_control.hpp"
 #include "hub/orchestrator/run_outputs.hpp"
 #include "hub/protocol/codec.hpp"
 #include "hub/protocol/inbox.hpp"
@@ -169,6 +170,7 @@ class Orchestrator {
     loads_.fence(epoch_);
     signals_in_.fence(epoch_);
     if (replay_) setUpPlayer();
+    setUpRunControl();
   }
 
   int run() {
@@ -187,9 +189,17 @@ class Orchestrator {
         // t0 a little ahead, so that ADVANCE 0 is a scheduled release like every other step.
         pace_t0_ = Clock::now() + 1ms;
       }
-      for (int64_t n = 0; n < steps; ++n) advance(static_cast<int32_t>(n), steps);
+      for (int64_t n = 0; n < steps; ++n) {
+        // Run control (`swashplate ctl`): requests apply here, at the boundary before ADVANCE n.
+        const Boundary boundary = control_->atBoundary(static_cast<int32_t>(n), boundaryHooks());
+        pace_t0_ += boundary.paused;  // the schedule moves with the pause: no catch-up burst
+        run_start_ += boundary.paused;
+        if (boundary.stop) break;
+        advance(static_cast<int32_t>(n), steps);
+      }
       flushRecord();
       finish();
+      if (control_->stopped()) return stoppedByCtl();
       if (replay_ && mismatches_ > 0) {
         writeManifest("replay differs");
         writeSummary("replay differs", mismatchText());
@@ -202,6 +212,8 @@ class Orchestrator {
                                 last_accepted_ + 1, compared_channels_, replay_->path.string())
                   : std::string();
       writeSummary(replay_ ? "replay identical" : "finished", identical);
+      control_->publishState(protocol::RunState::Finished, static_cast<int32_t>(last_accepted_), "finished",
+                             participantStatus());
       if (replay_) spdlog::info("{}", identical);
       if (options_.progress || paced())
         spdlog::info("run finished: {} steps{}; outputs in {}", steps, timingLine(), outputs_.directory().string());
@@ -818,10 +830,63 @@ class Orchestrator {
       (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(1));
       writeManifest("failed");
       writeSummary("failed", fmt::format("stopped {}{}: {}", where, who, abort.message));
+      control_->publishState(protocol::RunState::Failed, static_cast<int32_t>(last_accepted_),
+                             fmt::format("stopped {}{}: {}", where, who, abort.message), participantStatus());
     } catch (const std::exception& e) {
       spdlog::error("while stopping: {}", e.what());
     }
     return abort.exit_code;
+  }
+
+  // ---- run control (hub/orchestrator/run_control.hpp) -------------------------------------------
+
+  void setUpRunControl() {
+    RunIdentity identity{case_.name(), epoch_, static_cast<int32_t>(replay_ ? replay_->lastLevel() : stepCount()),
+                         case_.time().start(), case_.time().dt(), case_.time().end(), outputs_.directory(), {}, active_aero_};
+    for (const auto& p : case_.participants())
+      if (p.role() == casefile::AERO && runs(p.name())) identity.aero_servers.push_back(p.name());
+    control_.emplace(participant_, waiter_, std::move(identity));
+    control_->publishState(protocol::RunState::Running, -1, "starting: waiting for the participants", participantStatus());
+  }
+
+  BoundaryHooks boundaryHooks() {
+    return BoundaryHooks{[this] { checkRun(); }, [this] { flushRecord(); }, [this] { return participantStatus(); }};
+  }
+
+  // Every server of the run with its announcement and the last report the orchestrator holds.
+  std::vector<protocol::ParticipantStatus> participantStatus() const {
+    std::vector<protocol::ParticipantStatus> out;
+    for (const auto& p : case_.participants()) {
+      if (!runs(p.name())) continue;
+      protocol::ParticipantStatus s{p.name(), runtime::roleName(p.role()), "", 0, -1, "-", 0.0};
+      if (const auto it = peers_by_name_.find(p.name()); it != peers_by_name_.end()) {
+        s.host = it->second.announcement.host;
+        s.pid = it->second.announcement.pid;
+      }
+      for (const auto* from : {&late_reports_, &reports_}) {
+        const auto it = from->find(p.name());
+        if (it == from->end() || it->second.tag.step < s.step) continue;
+        s.step = it->second.tag.step;
+        s.report = protocol::toString(it->second.status);
+        s.wall_time = it->second.wall_time;
+      }
+      out.push_back(std::move(s));
+    }
+    return out;
+  }
+
+  // After FINISH: the run ended at a boundary on a `ctl stop`; everything accepted is written.
+  int stoppedByCtl() {
+    writeManifest("stopped");
+    // A stopped replay still says whether the levels it compared were identical.
+    const std::string compared = !replay_ ? std::string()
+                                 : mismatches_ > 0 ? "\n" + mismatchText()
+                                                   : fmt::format("\nreplay identical so far: {} time levels", last_accepted_ + 1);
+    writeSummary("stopped", *control_->stopped() + compared);
+    control_->publishState(protocol::RunState::Finished, static_cast<int32_t>(last_accepted_), *control_->stopped(),
+                           participantStatus());
+    spdlog::info("run {}; outputs in {}", *control_->stopped(), outputs_.directory().string());
+    return kExitStoppedByCtl;
   }
 
   void writeSummary(const std::string& status, const std::string& detail) const {
@@ -911,6 +976,7 @@ class Orchestrator {
   bool finishing_ = false;
   Clock::time_point run_start_ = Clock::now();
   Clock::time_point last_progress_{};
+  std::optional<RunControl> control_;  // last: it watches readers of this object's waiter
 };
 
 }  // namespace

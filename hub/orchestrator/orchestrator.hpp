@@ -44,8 +44,12 @@ struct OrchestratorOptions {
   const Recording* replay = nullptr;
 };
 
+// Exit code of a run that `swashplate ctl stop` ended cleanly at a step boundary: distinct from
+// a finished run (0), a failure (1), bad input (2) and a signal (128 + signal).
+inline constexpr int kExitStoppedByCtl = 3;
+
 // Returns the process exit code: 0 when the run finished, 1 when it was stopped by a failure,
-// 128 + signal when interrupted. Outputs written so far are kept in every case. A replay returns
+// kExitStoppedByCtl (3) after a `ctl stop`, 128 + signal when interrupted. Outputs written so far are kept in every case. A replay returns
 // 0 when the controllers' outputs equal the recording bit for bit, 1 when they differ (or the run
 // failed), 2 when the recording does not fit the case's controllers.
 int runOrchestrator(const casefile::Case& resolved, const OrchestratorOptions& options, runtime::SignalWatcher& signals,

@@ -608,9 +608,14 @@ class Runtime {
     return in;
   }
 
-  bool finishRequested() const {
-    return std::any_of(commands_.begin(), commands_.end(),
-                       [](const Command& c) { return c.command.action == Action::Finish; });
+  // A FINISH of this run for this server: another run's orchestrator on the same domain sends its
+  // own FINISH (seen when two runs share a domain, tests/integration/ctl_test.cpp).
+  bool finishRequested() {
+    return std::any_of(commands_.begin(), commands_.end(), [this](const Command& c) {
+      const auto& expected = c.command.expected;
+      return c.command.action == Action::Finish && std::find(expected.begin(), expected.end(), name()) != expected.end() &&
+             fromThisRun(c);
+    });
   }
 
   void checkNodeData(const char* what, const std::string& surface, const std::vector<double>& data, std::size_t stride,
