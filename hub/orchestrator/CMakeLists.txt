@@ -5,3 +5,7 @@ target_include_directories(swashplate_orchestrator PUBLIC ${SWASHPLATE_SOURCE_DI
 target_link_libraries(swashplate_orchestrator PUBLIC swashplate_runtime PRIVATE swashplate_warnings)
 
 add_subdirectory(tests)
+
+# The cost of the run-control hook per step (`scripts/bench ctl`).
+add_executable(run_control_bench bench/run_control_bench.cpp)
+target_link_libraries(run_control_bench PRIVATE swashplate_orchestrator swashplate_warnings)

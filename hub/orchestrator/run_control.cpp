@@ -85,12 +85,9 @@ Boundary RunControl::atBoundary(int32_t step, const BoundaryHooks& hooks) {
     if (now - last_publish_ >= kPublishInterval) publish(hooks.participants());
     return result;
   }
-  while (!inbox_.empty() && !stopped_) {
-    const auto request = std::move(inbox_.front());
-    inbox_.pop_front();
-    apply(request, step, hooks);
-  }
+  applyPending(step, hooks);
   if (paused_ && !stopped_) {
+    publish(hooks.participants());  // the reply to the pause, at once
     const auto paused_at = Clock::now();
     paused_since_ = paused_at;
     // Nothing is sent while paused, so no step deadline runs; the wait still watches signals,
@@ -98,12 +95,8 @@ Boundary RunControl::atBoundary(int32_t step, const BoundaryHooks& hooks) {
     waiter_.waitUntil(
         [&] {
           hooks.check();
-          while (!inbox_.empty() && !stopped_) {
-            const auto request = std::move(inbox_.front());
-            inbox_.pop_front();
-            apply(request, step, hooks);
-          }
-          if (Clock::now() - last_publish_ >= 1s) publish(hooks.participants());
+          const bool answered = applyPending(step, hooks);
+          if (answered || Clock::now() - last_publish_ >= 1s) publish(hooks.participants());
           return !paused_ || stopped_.has_value();
         },
         Clock::now() + std::chrono::hours(24 * 365), kPausedPoll);
@@ -119,6 +112,16 @@ Boundary RunControl::atBoundary(int32_t step, const BoundaryHooks& hooks) {
   inbox_.clear();
   publish(hooks.participants());
   return result;
+}
+
+bool RunControl::applyPending(int32_t step, const BoundaryHooks& hooks) {
+  const bool any = !inbox_.empty();
+  while (!inbox_.empty() && !stopped_) {
+    const auto request = std::move(inbox_.front());
+    inbox_.pop_front();
+    apply(request, step, hooks);
+  }
+  return any;
 }
 
 void RunControl::apply(const protocol::RunRequest& request, int32_t step, const BoundaryHooks& hooks) {

@@ -72,6 +72,7 @@ class RunControl {
 
  private:
   void take();
+  bool applyPending(int32_t step, const BoundaryHooks& hooks);  // true when anything was pending
   void apply(const protocol::RunRequest& request, int32_t step, const BoundaryHooks& hooks);
   void reply(const protocol::RunRequest& request, bool accepted, std::string reason, int32_t step);
   void publish(const std::vector<protocol::ParticipantStatus>& participants);
