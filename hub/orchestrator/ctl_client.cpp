@@ -20,7 +20,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using protocol::RunAction;
-using protocol::RunState;
 using runtime::Clock;
 
 Clock::duration seconds(double s) {

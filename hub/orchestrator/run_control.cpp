@@ -81,7 +81,7 @@ Boundary RunControl::atBoundary(int32_t step, const BoundaryHooks& hooks) {
   }
   status_.step = step;
   status_.time = timeOf(step);
-  if (inbox_.empty() && !paused_) {
+  if (inbox_.empty() && !paused_ && !stopped_) {
     if (now - last_publish_ >= kPublishInterval) publish(hooks.participants());
     return result;
   }

@@ -157,12 +157,20 @@ TEST(Ctl, SeveralRunsOnOneDomainNeedRun) {
   const auto status = ctl("status", kDomain, {"--run", "null_run"});
   EXPECT_EQ(status.exit_code, 0) << status.output;
   EXPECT_TRUE(contains(status.output, "run null_run")) << status.output;
-  for (auto* r : {&a, &b}) {
+  // A paused run stops from its pause; the other run goes on meanwhile.
+  const auto pause = ctl("pause", kDomain, {"--run", "null_run"});
+  ASSERT_EQ(pause.exit_code, 0) << pause.output;
+  const int paused_at = stepIn(pause.output, "accepted at step");
+  for (auto* r : {&b, &a}) {
     const auto stop = ctl("stop", kDomain, {"--run", r == &a ? "split_oscillator" : "null_run"});
     EXPECT_EQ(stop.exit_code, 0) << stop.output;
+    if (r == &b) {
+      EXPECT_EQ(stepIn(stop.output, "accepted at step"), paused_at) << stop.output;
+    }
     ASSERT_TRUE(r->process.waitFor(20s)) << readFile(r->log);
     EXPECT_EQ(WEXITSTATUS(*r->process.status()), 3) << readFile(r->log);
   }
+  EXPECT_EQ(readCsv(b.out / "histories.csv").rows.size(), static_cast<std::size_t>(paused_at) + 1);
 }
 
 }  // namespace

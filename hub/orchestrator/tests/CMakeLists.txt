@@ -1,4 +1,4 @@
-add_executable(hub_orchestrator_tests recording_test.cpp)
+add_executable(hub_orchestrator_tests recording_test.cpp run_control_test.cpp)
 target_link_libraries(hub_orchestrator_tests PRIVATE swashplate_orchestrator GTest::gtest_main swashplate_warnings)
 
 include(GoogleTest)
