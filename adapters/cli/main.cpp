@@ -206,9 +206,8 @@ int main(int argc, char** argv) {
   auto* ctl = app.add_subcommand("ctl",
                                  "control a running run over DDS: status, pause, resume, swap, stop (applied at the next "
                                  "step boundary); exit 0 accepted, 1 refused, 2 bad input, 3 no run found, 4 no reply");
-  ctl->add_option("action", ctl_options.action, "status, pause, resume, swap or stop")
-      ->required()
-      ->check(CLI::IsMember({"status", "pause", "resume", "swap", "stop"}));
+  // The action is checked by runCtl, so that a wrong one exits 2 like any bad input of ctl.
+  ctl->add_option("action", ctl_options.action, "status, pause, resume, swap or stop")->required();
   ctl->add_option("argument", ctl_options.argument, "swap: the aero server to make active");
   ctl->add_option("--domain", ctl_options.domain, "DDS domain id of the run")->check(CLI::Range(0, 230));
   ctl->add_option("--run", ctl_options.run, "run name (the case's name); needed when several runs share the domain");
