@@ -1,7 +1,16 @@
 """The hub's own cost: null-physics structure and aero servers exchanging 10, 100 and 1000 nodes
 per surface with the explicit serial scheme, against a DDS round trip measured by ddsperf
 ping-pong in the same run, with the payload of the kinematics sample and the hub's wake-up mode
-(waitset). Prints a table, then `RESULT name=value` lines last."""
+(waitset). Then an A/B of the coupling pipeline at 100 nodes, its modes alternated run by run:
+the session-3 protocol (`old`: no command lookahead, loads relayed by the orchestrator) against
+command lookahead, direct loads routing and both (`new`, the default). Prints tables, then
+`RESULT name=value` lines last.
+
+Step time: the median interval between consecutive completed time levels (column `completed` of
+coupling_log.csv; with command lookahead the time from sending ADVANCE n no longer measures a
+step). Throughput: wall time of the stepping loop per step. Both after a warm-up tenth. `wall`
+(the coupling log's column: ADVANCE n sent, or the level before complete when the command went
+ahead, to level n+1 complete) is printed too; without lookahead it is the session-3 figure."""
 
 import argparse
 import csv
@@ -18,6 +27,24 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 KINEMATICS_DOUBLES = 19  # per station, hub/protocol/layout.hpp
 LOADS_DOUBLES = 6
+
+# Coupling pipeline modes (environment of `swashplate run`, read by the orchestrator; docs/PROTOCOL.md).
+PIPELINE_VARIABLES = ("SWASHPLATE_LOOKAHEAD", "SWASHPLATE_DIRECT_LOADS", "SWASHPLATE_WAKE_ON_ALL")
+MODES = {
+    "old": {"SWASHPLATE_LOOKAHEAD": "0", "SWASHPLATE_DIRECT_LOADS": "0"},  # session 3: relayed, no lookahead
+    "relayed-lookahead": {"SWASHPLATE_DIRECT_LOADS": "0"},  # the default lookahead, loads relayed
+    "relayed-lookahead1": {"SWASHPLATE_DIRECT_LOADS": "0", "SWASHPLATE_LOOKAHEAD": "1"},  # one command ahead
+    "direct": {"SWASHPLATE_LOOKAHEAD": "0"},  # direct loads, no lookahead
+    "direct-lookahead1": {"SWASHPLATE_LOOKAHEAD": "1"},  # direct loads, one command ahead
+    "new": {},  # the defaults: direct loads and the default lookahead
+    "masks-off": {"SWASHPLATE_WAKE_ON_ALL": "1"},  # the defaults without the waiters' wake masks
+}
+
+
+def mode_env(mode: str) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in PIPELINE_VARIABLES}
+    env.update(MODES[mode])
+    return env
 
 
 def null_case(nodes: int, steps: int, dt: float) -> str:
@@ -55,13 +82,23 @@ def hub_step_us(binary: str, nodes: int, steps: int, domain: int, work: pathlib.
     short = max(steps // 8, 50)
     _, _, vol_short, invol_short, cpu_short = run_case(binary, nodes, short, domain, work, env)
     out, elapsed, vol, invol, cpu = run_case(binary, nodes, steps, domain, work, env)
-    rows = list(csv.reader(open(out / "coupling_log.csv")))[2:]
-    walls = [float(r[2]) * 1e6 for r in rows[1:]]  # per ADVANCE: command sent to every output in
-    warm = walls[len(walls) // 10:]  # drop the first tenth: discovery and page faults
-    return {"median": statistics.median(warm), "mean": statistics.mean(warm),
-            "p90": sorted(warm)[int(0.9 * len(warm))], "elapsed": elapsed,
-            "wakeups": (vol - vol_short) / (steps - short), "preempted": (invol - invol_short) / (steps - short),
-            "cpu_us": (cpu - cpu_short) / (steps - short) * 1e6}
+    table = list(csv.reader(open(out / "coupling_log.csv")))
+    col = {name: i for i, name in enumerate(table[0])}
+    rows = table[3:]  # after the names, the units and INITIALIZE's row: one row per ADVANCE
+    first = len(rows) // 10  # drop the first tenth: discovery and page faults
+    warm = [float(r[col["wall"]]) * 1e6 for r in rows[first:]]
+    result = {"median": statistics.median(warm), "mean": statistics.mean(warm),
+              "p90": sorted(warm)[int(0.9 * len(warm))], "elapsed": elapsed,
+              "wakeups": (vol - vol_short) / (steps - short), "preempted": (invol - invol_short) / (steps - short),
+              "cpu_us": (cpu - cpu_short) / (steps - short) * 1e6}
+    if "completed" in col:
+        done = [float(r[col["completed"]]) * 1e6 for r in rows[first - 1:]]
+        intervals = [b - a for a, b in zip(done, done[1:])]
+        result.update(step=statistics.median(intervals), step_p90=sorted(intervals)[int(0.9 * len(intervals))],
+                      throughput=(done[-1] - done[0]) / len(intervals))
+    else:  # a build from before command lookahead (bisecting): only its wall column
+        result.update(step=result["median"], step_p90=result["p90"], throughput=result["mean"])
+    return result
 
 
 def ddsperf_rtt_us(size: int, domain: int, seconds: int) -> float:
@@ -84,54 +121,70 @@ def ddsperf_rtt_us(size: int, domain: int, seconds: int) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--binary", required=True)
     ap.add_argument("--steps", type=int, default=4000)
     ap.add_argument("--domain", type=int, default=200)
     ap.add_argument("--ddsperf-seconds", type=int, default=4)
-    ap.add_argument("--ab-rounds", type=int, default=3, help="A/B rounds of the wake masks at 100 nodes")
+    ap.add_argument("--ab-rounds", type=int, default=3, help="A/B rounds of the pipeline modes at 100 nodes (0: none)")
+    ap.add_argument("--ab-modes", nargs="+", default=["old", "relayed-lookahead", "direct", "new"], choices=list(MODES),
+                    help="modes alternated in each A/B round (the speedup needs 'old' and 'new')")
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000], help="nodes per surface (100 must be one)")
     args = ap.parse_args()
     results = []
     with tempfile.TemporaryDirectory(prefix="swashplate-bench-") as tmp:
         work = pathlib.Path(tmp)
         for i, nodes in enumerate(args.sizes):
-            hub = hub_step_us(args.binary, nodes, args.steps, args.domain, work)
+            hub = hub_step_us(args.binary, nodes, args.steps, args.domain, work, mode_env("new"))
             rtt = ddsperf_rtt_us(nodes * KINEMATICS_DOUBLES * 8, args.domain + 1 + i, args.ddsperf_seconds)
             results.append((nodes, hub, rtt))
-    print("Hub cost per coupled step, null physics, explicit serial scheme, loopback, waitset wake-up")
-    print(f"{'nodes':>6} {'step median us':>15} {'step mean us':>13} {'step p90 us':>12} "
-          f"{'ddsperf rtt us':>15} {'payload B':>10} {'step/rtt':>9} {'wake-ups/step':>14} {'preempted/step':>15} {'cpu us/step':>12}")
+    print("Hub cost per coupled step, null physics, explicit serial scheme, loopback, waitset wake-up, "
+          "default pipeline (direct loads, command lookahead)")
+    print(f"{'nodes':>6} {'step median us':>15} {'step p90 us':>12} {'throughput us':>14} {'wall median us':>15} "
+          f"{'ddsperf rtt us':>15} {'payload B':>10} {'step/rtt':>9} {'wake-ups/step':>14} {'preempted/step':>15} "
+          f"{'cpu us/step':>12}")
     for nodes, hub, rtt in results:
-        print(f"{nodes:>6} {hub['median']:>15.1f} {hub['mean']:>13.1f} {hub['p90']:>12.1f} {rtt:>15.1f} "
-              f"{nodes * KINEMATICS_DOUBLES * 8:>10} {hub['median'] / rtt:>9.2f} {hub['wakeups']:>14.1f} "
+        print(f"{nodes:>6} {hub['step']:>15.1f} {hub['step_p90']:>12.1f} {hub['throughput']:>14.1f} {hub['median']:>15.1f} "
+              f"{rtt:>15.1f} {nodes * KINEMATICS_DOUBLES * 8:>10} {hub['step'] / rtt:>9.2f} {hub['wakeups']:>14.1f} "
               f"{hub['preempted']:>15.1f} {hub['cpu_us']:>12.1f}")
-    print("wake-ups/step: voluntary context switches of all three processes per step (every thread that "
-          "blocked and was woken), preempted/step: involuntary ones, cpu us/step: user + system CPU time of all "
-          "three processes per step (less sensitive to the machine's load than the step time)")
+    print("step: median interval between consecutive completed time levels; throughput: stepping wall time per "
+          "step; wall: the coupling log's column; wake-ups/step: voluntary context switches of all three processes "
+          "per step (every thread that blocked and was woken), preempted/step: involuntary ones, cpu us/step: user + "
+          "system CPU time of all three processes per step (less sensitive to the machine's load than the step time)")
     for nodes, hub, rtt in results:
-        print(f"RESULT coupling_step_us_{nodes}={hub['median']:.1f}")
+        print(f"RESULT coupling_step_us_{nodes}={hub['step']:.1f}")
     for nodes, hub, rtt in results:
         if nodes != 100:
-            print(f"RESULT coupling_step_over_rtt_{nodes}={hub['median'] / rtt:.2f}")
-    # A/B in the same run: 100 nodes with the waiters' wake masks on and off, alternated.
-    masks_on, masks_off = [], []
+            print(f"RESULT coupling_step_over_rtt_{nodes}={hub['step'] / rtt:.2f}")
+    # A/B in the same run: 100 nodes, the pipeline modes alternated run by run.
+    runs = {mode: [] for mode in args.ab_modes}
     with tempfile.TemporaryDirectory(prefix="swashplate-bench-ab-") as tmp:
         for _ in range(args.ab_rounds):
-            masks_on.append(hub_step_us(args.binary, 100, args.steps, args.domain, pathlib.Path(tmp)))
-            masks_off.append(hub_step_us(args.binary, 100, args.steps, args.domain, pathlib.Path(tmp),
-                                         dict(os.environ, SWASHPLATE_WAKE_ON_ALL="1")))
+            for mode in args.ab_modes:
+                runs[mode].append(hub_step_us(args.binary, 100, args.steps, args.domain, pathlib.Path(tmp), mode_env(mode)))
     if args.ab_rounds > 0:  # --ab-rounds 0 skips the A/B (e.g. to compare two binaries quickly)
-        print("A/B at 100 nodes, alternated runs: wake masks on (default) / off (SWASHPLATE_WAKE_ON_ALL=1)")
-        for label, runs in (("masks on", masks_on), ("masks off", masks_off)):
-            print(f"{label:>10}: step median us " + " ".join(f"{h['median']:.1f}" for h in runs) +
-                  "; wake-ups/step " + " ".join(f"{h['wakeups']:.1f}" for h in runs) +
-                  "; cpu us/step " + " ".join(f"{h['cpu_us']:.1f}" for h in runs))
-        ab = statistics.median(h["median"] for h in masks_off) / statistics.median(h["median"] for h in masks_on)
-        print(f"RESULT coupling_wake_masks_speedup_100={ab:.2f}")
+        print("A/B at 100 nodes, modes alternated run by run (environment: " +
+              "; ".join(f"{m} {' '.join(f'{k}={v}' for k, v in MODES[m].items()) or 'defaults'}" for m in args.ab_modes) + ")")
+        print("per mode: step median us (each run; median of runs) | throughput us | wall median us | "
+              "wake-ups/step | cpu us/step")
+        for mode, hubs in runs.items():
+            def cell(key):
+                return "/".join(f"{h[key]:.1f}" for h in hubs)
+            print(f"{mode:>18}: step {cell('step')} ({statistics.median(h['step'] for h in hubs):.1f}) | throughput "
+                  f"{cell('throughput')} ({statistics.median(h['throughput'] for h in hubs):.1f}) | wall {cell('median')} "
+                  f"| wake-ups {cell('wakeups')} | cpu {cell('cpu_us')} "
+                  f"({statistics.median(h['cpu_us'] for h in hubs):.1f})")
+        base = runs.get("old")
+        for mode, hubs in runs.items():
+            if base is None or mode == "old":
+                continue
+            speedup = statistics.median(h["throughput"] for h in base) / statistics.median(h["throughput"] for h in hubs)
+            # new against old: what the pipeline (lookahead and direct loads) bought
+            name = "lookahead" if mode == "new" else mode.replace("-", "_")
+            print(f"RESULT coupling_{name}_speedup_100={speedup:.2f}")
     hub100 = next(h for n, h, r in results if n == 100)
     rtt100 = next(r for n, h, r in results if n == 100)
-    print(f"RESULT coupling_step_over_rtt_100={hub100['median'] / rtt100:.2f}")
+    print(f"RESULT coupling_step_over_rtt_100={hub100['step'] / rtt100:.2f}")
 
 
 if __name__ == "__main__":

@@ -18,10 +18,13 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
 #include <set>
+#include <utility>
 
 namespace swashplate::orchestrator {
 
@@ -60,10 +63,40 @@ uint32_t freshEpoch() {
 
 // Why a run stops before its end: who, at which step, and what happened.
 struct Abort {
+  Abort(std::string who, std::string what, int code = 1, std::optional<int32_t> failed_step = std::nullopt)
+      : participant(std::move(who)), message(std::move(what)), exit_code(code), step(failed_step) {}
   std::string participant;  // empty when no single participant is to blame
   std::string message;
   int exit_code = 1;
+  std::optional<int32_t> step;  // the step that failed, when not the one being collected
 };
+
+// Coupling pipeline settings (docs/PROTOCOL.md, "Command lookahead" and "Direct loads routing"),
+// read once per process so that `scripts/bench coupling` can A/B them run by run.
+//   SWASHPLATE_LOOKAHEAD=N  ADVANCE commands sent ahead of the step being collected (0: none);
+//                           a paced run never looks ahead.
+//   SWASHPLATE_DIRECT_LOADS=0  the orchestrator relays the active aero loads as coupled loads
+//                           (the path swap blending and implicit relaxation will need) instead
+//                           of the structure reading them from the aero server directly.
+constexpr int kDefaultLookahead = 2;
+
+int lookaheadSetting() {
+  const char* v = std::getenv("SWASHPLATE_LOOKAHEAD");
+  if (v == nullptr || *v == '\0') return kDefaultLookahead;
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (*end != '\0' || n < 0 || n > 64)
+    throw std::runtime_error(fmt::format("SWASHPLATE_LOOKAHEAD='{}': expected a number of steps from 0 to 64", v));
+  return static_cast<int>(n);
+}
+
+bool directLoadsSetting() {
+  const char* v = std::getenv("SWASHPLATE_DIRECT_LOADS");
+  if (v == nullptr || *v == '\0') return true;
+  const std::string s(v);
+  if (s != "0" && s != "1") throw std::runtime_error(fmt::format("SWASHPLATE_DIRECT_LOADS='{}': expected 0 or 1", s));
+  return s == "1";
+}
 
 struct PeerState {
   protocol::Announcement announcement;
@@ -88,7 +121,6 @@ class Orchestrator {
         config_writer_(participant_, topics_.run_config, transport::QosProfile::Latched),
         command_writer_(participant_, topics_.step_command, transport::QosProfile::Command),
         report_reader_(participant_, topics_.step_report, transport::QosProfile::Command),
-        loads_reader_(participant_, topics_.loads, transport::QosProfile::StepData),
         coupled_writer_(participant_, topics_.coupled_loads, transport::QosProfile::StepData),
         signal_reader_(participant_, topics_.signals, transport::QosProfile::StepData),
         directory_reader_(participant_, topics_.channel_directory, transport::QosProfile::Latched),
@@ -98,6 +130,8 @@ class Orchestrator {
       if (!replay_ || p.role() == casefile::CONTROL) servers_.push_back(p.name());
     const auto& pacing = case_.coupling().pacing();
     if (pacing.factor() > 0) period_ = case_.time().dt() / pacing.factor();
+    // A paced run releases each ADVANCE at its time: nothing is sent ahead.
+    lookahead_ = paced() ? 0 : lookaheadSetting();
     for (const auto& surface : case_.surfaces()) {
       if (replay_) break;
       for (const auto& p : case_.participants()) {
@@ -107,25 +141,33 @@ class Orchestrator {
         if (p.role() == casefile::AERO && !active_aero_.count(surface.name())) active_aero_[surface.name()] = p.name();
       }
     }
-    for (const auto& [surface, aero] : active_aero_) {
-      loads_keys_.emplace_back(surface + "|" + aero);
-      answered_by_loads_.insert(aero);
+    // The coupled loads equal the active aero server's loads unmodified (no swap blending or
+    // implicit relaxation yet), so by default the structure reads them from it directly.
+    if (directLoadsSetting()) {
+      for (const auto& surface : structure_surfaces_)
+        if (const auto it = active_aero_.find(surface); it != active_aero_.end()) loads_from_.emplace_back(surface, it->second);
+    } else if (!active_aero_.empty()) {
+      loads_reader_.emplace(participant_, topics_.loads, transport::QosProfile::StepData);
+      for (const auto& [surface, aero] : active_aero_) {
+        loads_keys_.emplace_back(surface + "|" + aero);
+        answered_by_loads_.insert(aero);
+      }
     }
     waiter_.watch(peers_.condition(), [this] { drainPeers(); });
     const auto drain_reports = [this] {
       report_reader_.take([this](const swashplate_StepReport& r, const dds_sample_info_t&) {
         auto report = protocol::decode(r);
         if (runtime::traceEnabled()) runtime::trace(kName, ("report:" + report.participant).c_str(), report.tag.step);
-        if (report.tag.epoch != epoch_) return;
-        if (report.tag.seq == seq_) {
-          reports_[report.participant] = std::move(report);
-        } else if (pending_ && report.tag.seq == pending_->seq) {
-          // The report of an aero server whose loads already answered the last command.
-          if (report.status != Status::Ok && !late_failure_)
-            late_failure_ = Abort{report.participant, fmt::format("{} reported {}: {}", report.participant,
-                                                                  protocol::toString(report.status), report.message)};
-          late_reports_[report.participant] = std::move(report);
-        }
+        // Reports on commands whose rows are written are not needed any more.
+        if (report.tag.epoch != epoch_ || report.tag.seq <= settled_seq_) return;
+        // Any failed report stops the run, whichever outstanding command it answers.
+        if (report.status != Status::Ok && !report_failure_)
+          report_failure_ = ReportFailure{
+              Abort{report.participant,
+                    fmt::format("{} reported {}: {}", report.participant, protocol::toString(report.status), report.message),
+                    1, report.tag.step},
+              report.tag.seq};
+        answers_[report.tag.seq][report.participant] = std::move(report);
       });
     };
     report_bit_ = waiter_.watch(report_reader_.condition(), drain_reports);
@@ -134,15 +176,16 @@ class Orchestrator {
     failed_report_bit_ = waiter_.watch(report_reader_.queryCondition([](const void* sample) {
       return static_cast<const swashplate_StepReport*>(sample)->status != swashplate_STATUS_OK;
     }), drain_reports);
-    waiter_.watch(loads_reader_.condition(), [this] {
-      loads_reader_.take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
-        auto sample = protocol::decode(l);
-        runtime::trace(kName, "loads", sample.tag.step);
-        const std::string key = sample.surface + "|" + sample.producer;  // before the sample is moved
-        const protocol::Tag tag = sample.tag;
-        loads_.put(key, tag, std::move(sample));
+    if (loads_reader_)
+      waiter_.watch(loads_reader_->condition(), [this] {
+        loads_reader_->take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
+          auto sample = protocol::decode(l);
+          runtime::trace(kName, "loads", sample.tag.step);
+          const std::string key = sample.surface + "|" + sample.producer;  // before the sample is moved
+          const protocol::Tag tag = sample.tag;
+          loads_.put(key, tag, std::move(sample));
+        });
       });
-    });
     waiter_.watch(signal_reader_.condition(), [this] {
       signal_reader_.take([this](const swashplate_Signals& sig, const dds_sample_info_t& info) {
         auto sample = protocol::decode(sig);
@@ -241,12 +284,13 @@ class Orchestrator {
         });
   }
 
-  // Everything that can end the run while we wait; throws Abort.
-  void checkRun() {
+  // Everything that can end the run while we wait; throws Abort. A failed report on a command
+  // after `through_seq` is left to the caller (collect() first takes a step that is complete).
+  void checkRun(uint64_t through_seq = std::numeric_limits<uint64_t>::max()) {
     if (signals_.stopRequested())
       throw Abort{"", fmt::format("interrupted by signal {}", signals_.stopSignal()), 128 + signals_.stopSignal()};
     if (duplicate_) throw *duplicate_;
-    if (late_failure_) throw *late_failure_;
+    if (report_failure_ && report_failure_->seq <= through_seq) throw report_failure_->abort;
     if (monitor_) {
       if (auto why = monitor_->check()) throw Abort{"", *why, 1};
     }
@@ -410,7 +454,9 @@ class Orchestrator {
           !directories_.at(signalKey(p.name(), protocol::ChannelKind::Actuator)).channels.empty())
         latency_controllers_.push_back(p.name());
     latencies_.resize(latency_controllers_.size());
-    std::vector<ColumnSpec> log{{"step", "-"}, {"time", "s"}, {"wall", "s"}};
+    // wall: from ADVANCE n (or, when it went ahead, from the end of the step before) to level n+1
+    // complete; completed: when level n+1 was complete, from the start of stepping (INITIALIZE: 0).
+    std::vector<ColumnSpec> log{{"step", "-"}, {"time", "s"}, {"wall", "s"}, {"completed", "s"}};
     for (const auto& s : servers_) log.push_back({s + ".wall", "s"});
     if (paced()) {
       log.push_back({"release_jitter", "s"});  // actual minus scheduled release of the step that ends here
@@ -535,21 +581,31 @@ class Orchestrator {
     return case_.coupling().scheme() == casefile::PARALLEL ? protocol::Scheme::Parallel : protocol::Scheme::Serial;
   }
 
-  void send(Action action, int32_t step) {
-    // A report that followed its loads may be in already: it belongs to the pending row.
-    if (pending_)
-      for (auto& [name, report] : reports_)
-        if (report.tag.seq == pending_->seq) late_reports_.insert_or_assign(name, std::move(report));
+  // Publishes a command; returns its sequence number. Every command carries the run's loads
+  // routing (empty: the structure reads coupled loads).
+  uint64_t send(Action action, int32_t step) {
     ++seq_;
-    reports_.clear();
-    current_step_ = step;
     protocol::publish(command_writer_,
                       protocol::StepCommand{protocol::Tag{epoch_, step, 0, seq_}, timeOf(step), case_.time().dt(), action,
-                                            scheme(), servers_});
+                                            scheme(), servers_, loads_from_});
+    return seq_;
   }
 
-  // Waits for every report on the current command and every output of time level `level`.
-  void collect(int32_t level, const char* what) {
+  // Sends every ADVANCE up to step `last` not sent yet (command lookahead: up to lookahead_
+  // steps ahead of the one being collected). Each server waits for the exact inputs of the
+  // command it holds, so an early command only waits in its reader.
+  void issueThrough(int64_t last) {
+    while (issued_ < last) {
+      const auto m = static_cast<int32_t>(++issued_);
+      const uint64_t seq = send(Action::Advance, m);
+      issued_at_[m] = Issued{seq, Clock::now()};
+      runtime::trace(kName, "sent", m);
+      play(m + 1);
+    }
+  }
+
+  // Waits for every report on command `seq` and every output of time level `level`.
+  void collect(int32_t level, uint64_t seq, const char* what) {
     const protocol::TagKey want{epoch_, level, 0};
     const auto deadline = Clock::now() + secondsToDuration(case_.coupling().step_deadline());
     const auto data_in = [&] {
@@ -557,30 +613,41 @@ class Orchestrator {
              std::all_of(signal_producers_.begin(), signal_producers_.end(),
                          [&](const auto& p) { return signals_in_.has(p, want); });
     };
+    const auto& reports = answers_[seq];
+    std::optional<Clock::time_point> grace;  // for this step, once a later command has failed
     const bool ok = waiter_.waitUntil(
         [&] {
-          checkRun();
+          checkRun(seq);
           // OK reports were not woken for while data was missing: take them now.
           const bool data = data_in();
-          if (data && reports_.size() < servers_.size()) waiter_.drain(report_bit_);
-          for (const auto& [name, report] : reports_)
-            if (report.status != Status::Ok)
-              throw Abort{name, fmt::format("{} reported {}: {}", name, protocol::toString(report.status), report.message)};
-          // An active aero server has answered once its loads of this level are in: it publishes
-          // them only after a successful step, and its report (wall time) follows them; the
-          // coupling-log row waits for it off the critical path (flushRecord).
-          return data && std::all_of(servers_.begin(), servers_.end(), [&](const std::string& s) {
-                   return reports_.count(s) != 0 || answered_by_loads_.count(s) != 0;
-                 });
+          if (data && reports.size() < servers_.size()) waiter_.drain(report_bit_);
+          checkRun(seq);
+          // An active aero server whose loads are relayed has answered once its loads of this
+          // level are in: it publishes them only after a successful step, and its report (wall
+          // time) follows them; the coupling-log row waits for it off the critical path
+          // (flushRecord).
+          const bool complete = data && std::all_of(servers_.begin(), servers_.end(), [&](const std::string& s) {
+                                  return reports.count(s) != 0 || answered_by_loads_.count(s) != 0;
+                                });
+          // A later command failed (lookahead). Its server had finished this step, so the others
+          // can still finish it (in the parallel scheme the failure may overtake the last report
+          // of this step): the level is taken if it completes within a grace of 1 s, and the run
+          // stops naming the failed step either way.
+          if (!complete && report_failure_) {
+            if (!grace) grace = std::min(deadline, Clock::now() + 1s);
+            if (Clock::now() >= *grace) throw report_failure_->abort;
+          }
+          return complete;
         },
         deadline, 250ms,
         [&] { return data_in() ? runtime::Waiter::kAll & ~failed_report_bit_ : runtime::Waiter::kAll & ~report_bit_; });
     if (!ok) {
+      if (report_failure_) throw report_failure_->abort;
       std::vector<std::string> late;
       for (const auto& s : servers_)
-        if (!reports_.count(s)) late.push_back(fmt::format("{} (report)", s));
+        if (!reports.count(s)) late.push_back(fmt::format("{} (report)", s));
       for (const auto& [surface, aero] : active_aero_)
-        if (!loads_.has(surface + "|" + aero, want)) late.push_back(fmt::format("{} (loads on '{}')", aero, surface));
+        if (loads_reader_ && !loads_.has(surface + "|" + aero, want)) late.push_back(fmt::format("{} (loads on '{}')", aero, surface));
       for (const auto& producer : signal_producers_)
         if (!signals_in_.has(producer, want))
           late.push_back(fmt::format("{} ({})", producer.substr(0, producer.find('|')), producer.substr(producer.find('|') + 1)));
@@ -589,17 +656,19 @@ class Orchestrator {
     }
   }
 
-  // Forwards the active aero loads of level `level` to the structure, and prepares the rows that
-  // record the level. The rows are written by flushRecord() right after the next command is
-  // sent, so file I/O overlaps the servers' work instead of delaying the step.
-  void accept(int32_t level, Clock::time_point t0) {
+  // Relays the active aero loads of level `level` to the structure (unless it reads them
+  // directly), and prepares the rows that record the level. The rows are written by
+  // flushRecord() right after the next command is sent, so file I/O overlaps the servers' work
+  // instead of delaying the step. `seq`: the command whose answers these are.
+  void accept(int32_t level, Clock::time_point t0, uint64_t seq) {
     const protocol::TagKey want{epoch_, level, 0};
     for (const auto& surface : structure_surfaces_) {
+      if (!loads_reader_) break;  // direct routing: nothing to relay
       auto it = active_aero_.find(surface);
       if (it == active_aero_.end()) continue;
       auto sample = *loads_.take(surface + "|" + it->second, want);
       sample.producer = kName;
-      sample.tag = protocol::Tag{epoch_, level, 0, seq_};
+      sample.tag = protocol::Tag{epoch_, level, 0, seq};
       protocol::publishLoads(coupled_writer_, protocol::view(sample));
     }
     PendingRecord record;
@@ -619,11 +688,16 @@ class Orchestrator {
       }
     }
     if (replay_) compare(level);
-    record.log = {static_cast<double>(level), timeOf(level), std::chrono::duration<double>(Clock::now() - t0).count()};
-    record.seq = seq_;
+    const auto done = Clock::now();
+    record.log = {static_cast<double>(level), timeOf(level), std::chrono::duration<double>(done - t0).count(),
+                  level == 0 ? 0.0 : std::chrono::duration<double>(done - run_start_).count()};
+    level_done_ = done;
+    record.seq = seq;
+    const auto& reports = answers_[seq];
     for (const auto& s : servers_) {
-      if (!reports_.count(s)) record.awaited.push_back({s, record.log.size()});
-      record.log.push_back(reports_.count(s) ? reports_.at(s).wall_time : 0.0);
+      const auto it = reports.find(s);
+      if (it == reports.end()) record.awaited.push_back({s, record.log.size()});
+      record.log.push_back(it != reports.end() ? it->second.wall_time : 0.0);
     }
     if (paced()) record.log.insert(record.log.end(), {timing_.jitter, timing_.margin, timing_.overrun ? 1.0 : 0.0});
     recordLatencies(level, record.log);
@@ -658,8 +732,8 @@ class Orchestrator {
   // that is stopping does not, and logs a wall time of 0 for a report that never came.
   void flushRecord(bool wait = true) {
     if (!pending_) return;
+    const auto& from = answers_[pending_->seq];
     const auto reportOf = [&](const std::string& s) -> const protocol::StepReport* {
-      const auto& from = pending_->seq == seq_ ? reports_ : late_reports_;
       const auto it = from.find(s);
       return it == from.end() ? nullptr : &it->second;
     };
@@ -679,7 +753,9 @@ class Orchestrator {
     }
     for (const auto& [server, column] : pending_->awaited)
       if (const auto* r = reportOf(server)) pending_->log[column] = r->wall_time;
-    late_reports_.clear();
+    // The reports of this command and every earlier one are done with.
+    settled_seq_ = pending_->seq;
+    answers_.erase(answers_.begin(), answers_.upper_bound(settled_seq_));
     if (!pending_->history.empty()) outputs_.histories.row(pending_->history);
     if (!pending_->recording.empty()) recording_.row(pending_->recording);
     outputs_.couplingLog.row(pending_->log);
@@ -688,11 +764,12 @@ class Orchestrator {
 
   void initialize() {
     const auto t0 = Clock::now();
-    send(Action::Initialize, 0);
+    current_step_ = 0;
+    const uint64_t seq = send(Action::Initialize, 0);
     play(0);
-    collect(0, "INITIALIZE");
+    collect(0, seq, "INITIALIZE");
     timing_ = StepTiming{};  // INITIALIZE has no release time
-    accept(0, t0);
+    accept(0, t0, seq);
   }
 
   bool paced() const noexcept { return period_ > 0; }
@@ -709,18 +786,23 @@ class Orchestrator {
     }
   }
 
+  // Step n: ADVANCE n and, with lookahead, the commands after it up to n + lookahead_ (never
+  // past the last step) are out; collects level n+1 and accepts it.
   void advance(int32_t n, int64_t steps) {
     Clock::time_point release{};
     if (paced()) {
       release = releaseTime(n);
       sleepToRelease(release);
     }
-    const auto t0 = Clock::now();
-    send(Action::Advance, n);
-    runtime::trace(kName, "sent", n);
-    play(n + 1);
+    issueThrough(std::min<int64_t>(n + lookahead_, steps - 1));
+    current_step_ = n;
+    const Issued issued = issued_at_.at(n);
+    issued_at_.erase(n);
+    // The step's wall time runs from its command, or from the end of the step before when the
+    // command went ahead: with lookahead it is the interval between consecutive levels.
+    const auto t0 = std::max(issued.at, level_done_);
     flushRecord();
-    collect(n + 1, "ADVANCE");
+    collect(n + 1, issued.seq, "ADVANCE");
     runtime::trace(kName, "collected", n);
     if (paced()) {
       const auto done = Clock::now();
@@ -730,7 +812,7 @@ class Orchestrator {
       jitters_.push_back(timing_.jitter);
       if (timing_.overrun) ++overruns_;
     }
-    accept(n + 1, t0);
+    accept(n + 1, t0, issued.seq);
     runtime::trace(kName, "accepted", n);
     showProgress(n + 1, steps);
     const uint32_t fatal = case_.coupling().pacing().fatal_overruns();
@@ -789,18 +871,20 @@ class Orchestrator {
   void finish() {
     finishing_ = true;
     if (monitor_) monitor_->finishing();
-    send(Action::Finish, static_cast<int32_t>(last_accepted_));
+    const uint64_t seq = send(Action::Finish, static_cast<int32_t>(last_accepted_));
     // Servers exit after FINISH; a missing goodbye is worth a warning, not a failed run.
-    const bool ok = waiter_.waitUntil([&] { return reports_.size() >= servers_.size(); }, Clock::now() + 10s);
+    const auto& goodbyes = answers_[seq];
+    const bool ok = waiter_.waitUntil([&] { return goodbyes.size() >= servers_.size(); }, Clock::now() + 10s);
     if (!ok) spdlog::warn("not every server acknowledged FINISH");
     (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(2));
   }
 
   int stop(const Abort& abort) {
+    const int32_t step = abort.step.value_or(current_step_);
     const std::string where = last_accepted_ < 0
                                   ? std::string("before step 0")
-                                  : fmt::format("at step {} (t = {:.6g} s; steps 0..{} are in the outputs)",
-                                                current_step_, timeOf(current_step_), last_accepted_);
+                                  : fmt::format("at step {} (t = {:.6g} s; steps 0..{} are in the outputs)", step,
+                                                timeOf(step), last_accepted_);
     const std::string who = abort.participant.empty() ? "" : fmt::format(" [{}]", abort.participant);
     spdlog::error("run stopped {}{}: {}", where, who, abort.message);
     spdlog::error("outputs so far are in {}", outputs_.directory().string());
@@ -847,7 +931,7 @@ class Orchestrator {
   transport::Writer<swashplate_RunConfig> config_writer_;
   transport::Writer<swashplate_StepCommand> command_writer_;
   transport::Reader<swashplate_StepReport> report_reader_;
-  transport::Reader<swashplate_SurfaceLoads> loads_reader_;
+  std::optional<transport::Reader<swashplate_SurfaceLoads>> loads_reader_;  // relayed loads only
   transport::Writer<swashplate_SurfaceLoads> coupled_writer_;
   transport::Reader<swashplate_Signals> signal_reader_;
   transport::Reader<swashplate_ChannelDirectory> directory_reader_;
@@ -859,10 +943,26 @@ class Orchestrator {
   runtime::Waiter::Mask report_bit_ = 0, failed_report_bit_ = 0;
   std::map<std::string, PeerState> peers_by_name_;
   std::optional<Abort> duplicate_;
-  std::map<std::string, protocol::StepReport> reports_;       // on the current command
-  std::map<std::string, protocol::StepReport> late_reports_;  // on the command of pending_
-  std::set<std::string> answered_by_loads_;                   // active aero servers
-  std::optional<Abort> late_failure_;
+  // Reports by command (seq), then participant: with lookahead several commands are open at once.
+  std::map<uint64_t, std::map<std::string, protocol::StepReport>> answers_;
+  uint64_t settled_seq_ = 0;                 // reports on this command and earlier ones are done with
+  std::set<std::string> answered_by_loads_;  // active aero servers whose loads are relayed
+  struct ReportFailure {
+    Abort abort;
+    uint64_t seq;  // the command it answered
+  };
+  std::optional<ReportFailure> report_failure_;
+  // Direct loads routing: (surface, active aero server) for every structure surface; empty when
+  // the orchestrator relays them (SWASHPLATE_DIRECT_LOADS=0).
+  std::vector<std::pair<std::string, std::string>> loads_from_;
+  int lookahead_ = 0;     // ADVANCE commands sent ahead of the step being collected
+  int64_t issued_ = -1;   // the last ADVANCE sent
+  struct Issued {
+    uint64_t seq;
+    Clock::time_point at;
+  };
+  std::map<int32_t, Issued> issued_at_;  // ADVANCE commands sent and not yet collected
+  Clock::time_point level_done_{};       // when the last accepted level was complete
   protocol::TaggedInbox<protocol::SurfaceSample> loads_;
   protocol::TaggedInbox<protocol::SignalSample> signals_in_;
   std::map<std::string, protocol::ChannelDirectory> directories_;

@@ -89,6 +89,8 @@ StepCommand decode(const swashplate_StepCommand& c) {
   out.action = static_cast<Action>(c.action);
   out.scheme = c.scheme == swashplate_SCHEME_PARALLEL ? Scheme::Parallel : Scheme::Serial;
   for (uint32_t i = 0; i < c.expected._length; ++i) out.expected.push_back(str(c.expected._buffer[i]));
+  for (uint32_t i = 0; i < c.loads_from._length; ++i)
+    out.loads_from.emplace_back(str(c.loads_from._buffer[i].surface), str(c.loads_from._buffer[i].producer));
   return out;
 }
 
@@ -151,9 +153,13 @@ void publish(const transport::Writer<swashplate_StepCommand>& w, const StepComma
   std::vector<char*> expected;
   expected.reserve(cmd.expected.size());
   for (const auto& e : cmd.expected) expected.push_back(borrow(e));
+  std::vector<swashplate_LoadsSource> loads_from;
+  loads_from.reserve(cmd.loads_from.size());
+  for (const auto& [surface, producer] : cmd.loads_from) loads_from.push_back({borrow(surface), borrow(producer)});
   const swashplate_StepCommand c{encode(cmd.tag), cmd.time, cmd.dt, static_cast<swashplate_StepAction>(cmd.action),
                                  cmd.scheme == Scheme::Parallel ? swashplate_SCHEME_PARALLEL : swashplate_SCHEME_SERIAL,
-                                 borrowSequence<dds_sequence_string>(expected)};
+                                 borrowSequence<dds_sequence_string>(expected),
+                                 borrowSequence<dds_sequence_swashplate_LoadsSource>(loads_from)};
   w.write(c);
 }
 

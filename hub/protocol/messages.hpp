@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace swashplate::protocol {
@@ -82,6 +83,17 @@ struct StepCommand {
   Action action = Action::Advance;
   Scheme scheme = Scheme::Serial;
   std::vector<std::string> expected;
+  // Direct loads routing (docs/PROTOCOL.md): surface -> the aero server whose SurfaceLoads the
+  // structure reads; a surface not listed reads the orchestrator's CoupledLoads.
+  std::vector<std::pair<std::string, std::string>> loads_from;
+
+  // The producer whose loads of `surface` the structure reads for this command.
+  const std::string& loadsProducer(const std::string& surface) const {
+    static const std::string orchestrator = "orchestrator";
+    for (const auto& [s, producer] : loads_from)
+      if (s == surface) return producer;
+    return orchestrator;
+  }
 };
 
 struct StepReport {

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <deque>
 #include <optional>
+#include <set>
 
 namespace swashplate::runtime {
 
@@ -73,7 +74,8 @@ class Runtime {
     std::string config_error;
     std::vector<std::string> signal_producers;
     std::optional<StepInputs> level0_inputs;
-    protocol::TaggedInbox<std::vector<double>> inputs;
+    protocol::TaggedInbox<std::vector<double>> inputs;  // a structure's by "surface|producer", an aero's by surface
+    std::set<std::string> direct_loads;  // structure: "surface|producer" routed directly this run (INITIALIZE)
     protocol::TaggedInbox<std::vector<double>> signal_inputs;
     int32_t next_level = -1;  // time level of the inputs the next ADVANCE needs (-1: before INITIALIZE)
     bool orchestrator_lost = false;
@@ -160,7 +162,8 @@ class Runtime {
         coupled_reader_->take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
           if (!run_) return;
           auto sample = protocol::decode(l);
-          if (sample.producer == "orchestrator") run_->inputs.put(sample.surface, sample.tag, std::move(sample.data));
+          if (sample.producer == "orchestrator")
+            run_->inputs.put(sample.surface + "|orchestrator", sample.tag, std::move(sample.data));
         });
       });
     }
@@ -381,6 +384,36 @@ class Runtime {
                                     writer.matchedReaders(), expected, timeout));
   }
 
+  // Direct loads routing (docs/PROTOCOL.md): a structure reads the aero servers' SurfaceLoads
+  // itself. The reader is made at the first INITIALIZE that asks for it (a structure of a relayed
+  // run never has the extra delivery) and kept for later runs of a daemon, which take only what
+  // their own INITIALIZE routes.
+  void watchDirectLoads() {
+    if (direct_loads_reader_) return;
+    direct_loads_reader_.emplace(participant_, topics_.loads, transport::QosProfile::StepData);
+    input_bits_ |= waiter_.watch(direct_loads_reader_->condition(), [this] {
+      direct_loads_reader_->take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
+        if (!run_) return;
+        auto sample = protocol::decode(l);
+        std::string key = sample.surface + "|" + sample.producer;
+        if (run_->direct_loads.count(key)) run_->inputs.put(key, sample.tag, std::move(sample.data));
+      });
+    });
+  }
+
+  // The SurfaceLoads readers an aero server waits for before it publishes loads(0): the
+  // orchestrator's when one of its surfaces is relayed, every structure's direct reader when the
+  // run reads one of its surfaces from it directly.
+  std::size_t loadsReaders(const protocol::StepCommand& cmd) const {
+    bool relayed = false, direct = false;
+    for (const auto& s : run_->entry->surfaces()) {
+      const std::string& producer = cmd.loadsProducer(s);
+      if (producer == "orchestrator") relayed = true;
+      if (producer == name()) direct = true;
+    }
+    return (relayed ? 1 : 0) + (direct ? count(casefile::STRUCTURE) : 0);
+  }
+
   int commandLoop() {
     for (;;) {
       waiter_.waitUntil(
@@ -536,8 +569,12 @@ class Runtime {
   };
 
   Produced initialize(const protocol::StepCommand& cmd) {
-    if (role_ == casefile::STRUCTURE) awaitMatched(*kinematics_writer_, count(casefile::AERO));
-    if (role_ == casefile::AERO) awaitMatched(*loads_writer_, 1);
+    if (role_ == casefile::STRUCTURE) {
+      for (const auto& [surface, producer] : cmd.loads_from) run_->direct_loads.insert(surface + "|" + producer);
+      if (!cmd.loads_from.empty()) watchDirectLoads();
+      awaitMatched(*kinematics_writer_, count(casefile::AERO));
+    }
+    if (role_ == casefile::AERO) awaitMatched(*loads_writer_, loadsReaders(cmd));
     // Sensors go to the orchestrator and every controller; actuators to it and the structure.
     // Matching is per topic, not per kind, and counts this process's own reader: every Signals
     // reader (the orchestrator's, each structure's, each controller's) matches this writer, so
@@ -548,7 +585,7 @@ class Runtime {
       awaitMatched(signal_writer_, 1 + count(casefile::STRUCTURE) + count(casefile::CONTROL));
     connectSignals();
     // The structure starts from its own initial state; aero and control need level 0 inputs.
-    StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}, {}} : gatherInputs(0, cmd.time);
+    StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}, {}} : gatherInputs(cmd, 0, cmd.time);
     StepOutputs out;
     run_->server->initialize(in, out);
     return validated(cmd, 0, cmd.time, std::move(out));
@@ -559,7 +596,7 @@ class Runtime {
     // Serial: aero and control see the structure's new state; parallel: all work from level n.
     const int32_t level = (!isStructure() && cmd.scheme == protocol::Scheme::Serial) ? n + 1 : n;
     const double level_time = level == n ? cmd.time : cmd.time + cmd.dt;
-    const StepInputs in = gatherInputs(level, level_time);
+    const StepInputs in = gatherInputs(cmd, level, level_time);
     trace(name().c_str(), "inputs", n);
     StepOutputs out;
     run_->server->advance(StepContext{cmd.tag, cmd.time, cmd.dt, cmd.scheme}, in, out);
@@ -567,23 +604,28 @@ class Runtime {
     return validated(cmd, n + 1, cmd.time + cmd.dt, std::move(out));
   }
 
-  // Structure: coupled loads of its surfaces and the controllers' actuators; aero: kinematics of
-  // the surfaces it loads; control: the sensors of every other participant.
-  StepInputs gatherInputs(int32_t level, double time) {
+  // Structure: the loads of its surfaces (from the producer the command names, or the
+  // orchestrator's coupled loads) and the controllers' actuators; aero: kinematics of the
+  // surfaces it loads; control: the sensors of every other participant.
+  StepInputs gatherInputs(const protocol::StepCommand& cmd, int32_t level, double time) {
     // Parallel step 0 reads the level-0 inputs again, which INITIALIZE already consumed.
     if (level == 0 && run_->level0_inputs) return *run_->level0_inputs;
     StepInputs in{level, time, {}, {}};
     const protocol::TagKey want{run_->epoch, level, 0};
     const auto& surfaces = run_->entry->surfaces();
+    std::vector<std::string> keys;
+    for (const auto& s : surfaces) keys.push_back(isStructure() ? s + "|" + cmd.loadsProducer(s) : s);
+    // Commands that come meanwhile wait in their reader (with lookahead the next ADVANCE is
+    // already on its way); only one that ends the run (FINISH, ...) wakes this wait.
     const bool ok = waiter_.waitUntil(
         [&] {
           checkStop();
           if (finishRequested()) throw RunEnd{0, "FINISH arrived while waiting for inputs; ending the run"};
-          return std::all_of(surfaces.begin(), surfaces.end(), [&](const std::string& s) { return run_->inputs.has(s, want); }) &&
+          return std::all_of(keys.begin(), keys.end(), [&](const std::string& k) { return run_->inputs.has(k, want); }) &&
                  std::all_of(run_->signal_producers.begin(), run_->signal_producers.end(),
                              [&](const std::string& p) { return run_->signal_inputs.has(p, want); });
         },
-        kForever, 250ms, [this] { return Waiter::kAll & ~not_advance_bit_; });
+        kForever, 250ms, [this] { return Waiter::kAll & ~command_bit_; });
     (void)ok;
     for (const auto& p : run_->signal_producers) {
       auto values = *run_->signal_inputs.take(p, want);
@@ -597,8 +639,9 @@ class Runtime {
       in.signals.emplace(p, std::move(values));
     }
     run_->signal_inputs.consumedBefore(level);
-    for (const auto& s : surfaces) {
-      auto data = *run_->inputs.take(s, want);
+    std::size_t key = 0;
+    for (const std::string& s : surfaces) {
+      auto data = *run_->inputs.take(keys[key++], want);
       const std::size_t stride = isStructure() ? protocol::loads::kStride : protocol::kinematics::kStride;
       checkNodeData("input", s, data, stride, level);
       in.surfaces.emplace(s, std::move(data));
@@ -716,6 +759,7 @@ class Runtime {
   transport::Writer<swashplate_Signals> signal_writer_;
   std::optional<transport::Writer<swashplate_SurfaceKinematics>> kinematics_writer_;
   std::optional<transport::Reader<swashplate_SurfaceLoads>> coupled_reader_;
+  std::optional<transport::Reader<swashplate_SurfaceLoads>> direct_loads_reader_;  // structure, direct routing
   std::optional<transport::Reader<swashplate_SurfaceKinematics>> kinematics_reader_;
   std::optional<transport::Writer<swashplate_SurfaceLoads>> loads_writer_;
   std::optional<transport::Reader<swashplate_Signals>> signal_reader_;

@@ -6,8 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
+#include <utility>
 #include <sys/wait.h>
 
 namespace swashplate::testing {
@@ -55,6 +59,29 @@ TEST(OscillatorRun, ParallelMatchesInProcessReferenceBitwise) {
   TempDir dir("osc-parallel");
   const Csv csv = runOscillator(dir, "PARALLEL", 1e-3, 0.5, 42);
   expectBitwiseEqual(csv, testphysics::runStaggered(kStructure, kAero, 1e-3, 500, Scheme::Parallel));
+}
+
+// The coupling pipeline's settings (docs/PROTOCOL.md, "Loads routing" and "Command lookahead")
+// change when commands go out and who relays the loads, never a value: every combination gives
+// the in-process reference bit for bit, in both schemes. The orchestrator reads them from its
+// environment, which `swashplate run` inherits from the test.
+TEST(OscillatorRun, EveryPipelineModeMatchesInProcessReferenceBitwise) {
+  TempDir dir("osc-pipeline");
+  struct Mode {
+    const char* lookahead;
+    const char* direct_loads;
+  };
+  for (const Mode mode : {Mode{"0", "0"}, Mode{"1", "0"}, Mode{"0", "1"}, Mode{"3", "1"}}) {
+    ::setenv("SWASHPLATE_LOOKAHEAD", mode.lookahead, 1);
+    ::setenv("SWASHPLATE_DIRECT_LOADS", mode.direct_loads, 1);
+    for (const auto& [name, scheme] : {std::pair{"SERIAL", Scheme::Serial}, std::pair{"PARALLEL", Scheme::Parallel}}) {
+      SCOPED_TRACE(fmt::format("{} lookahead {} direct loads {}", name, mode.lookahead, mode.direct_loads));
+      const Csv csv = runOscillator(dir, name, 1e-3, 0.2, 3);
+      expectBitwiseEqual(csv, testphysics::runStaggered(kStructure, kAero, 1e-3, 200, scheme));
+    }
+  }
+  ::unsetenv("SWASHPLATE_LOOKAHEAD");
+  ::unsetenv("SWASHPLATE_DIRECT_LOADS");
 }
 
 double maxErrorX1(const Csv& csv) {

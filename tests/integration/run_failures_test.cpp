@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <sys/wait.h>
 
 namespace swashplate::testing {
@@ -98,6 +99,40 @@ TEST(RunFailures, FailedReportStopsCleanlyNamingParticipantAndStep) {
   const Csv log = readCsv(dir / "out" / "coupling_log.csv");
   ASSERT_EQ(log.rows.size(), 25u) << "steps 0..24 were accepted and must be kept";
   EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "status: failed"));
+}
+
+// The same failure on the session-3 path (no command lookahead, loads relayed by the
+// orchestrator), and in the parallel scheme with lookahead, where the structure can finish step
+// 24 before the aero's failure of step 24 arrives and then waits for loads that never come:
+// FINISH must end that wait, and the named step and the kept levels must not change.
+TEST(RunFailures, FailedReportStopsCleanlyInEveryPipelineMode) {
+  struct Mode {
+    const char* scheme;
+    const char* lookahead;
+    const char* direct_loads;
+    int domain;
+  };
+  for (const Mode mode : {Mode{"SERIAL", "0", "0", 4}, Mode{"PARALLEL", "2", "1", 5}, Mode{"PARALLEL", "0", "0", 6}}) {
+    SCOPED_TRACE(std::string(mode.scheme) + " lookahead " + mode.lookahead + " direct loads " + mode.direct_loads);
+    TempDir dir("failed-mode");
+    std::string text = nullCase(3, 1.0, "fail_at_step: 25");
+    text.replace(text.find("scheme: SERIAL"), 14, std::string("scheme: ") + mode.scheme);
+    writeFile(dir / "c.case", text);
+    ::setenv("SWASHPLATE_LOOKAHEAD", mode.lookahead, 1);
+    ::setenv("SWASHPLATE_DIRECT_LOADS", mode.direct_loads, 1);
+    const auto r = runSwashplate(runArgs(dir, "c.case", mode.domain), 30s);
+    ::unsetenv("SWASHPLATE_LOOKAHEAD");
+    ::unsetenv("SWASHPLATE_DIRECT_LOADS");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_TRUE(contains(r.output, "at step 24")) << r.output;
+    EXPECT_TRUE(contains(r.output, "[aero]")) << r.output;
+    EXPECT_TRUE(contains(r.output, "failure injected at step 25")) << r.output;
+    // FINISH ended every server's wait (none needed the launcher's SIGTERM).
+    EXPECT_FALSE(contains(r.output, "stopped by signal")) << r.output;
+    const Csv log = readCsv(dir / "out" / "coupling_log.csv");
+    EXPECT_EQ(log.rows.size(), 25u) << "steps 0..24 were accepted and must be kept";
+    EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "status: failed"));
+  }
 }
 
 TEST(RunFailures, HungSolverIsCaughtByTheStepDeadline) {
