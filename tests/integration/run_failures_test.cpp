@@ -88,17 +88,22 @@ TEST(BadInput, MissingParticipantIsNamedAfterTheStartupTimeout) {
   EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "before step 0")) << "a failed run says where it stopped";
 }
 
-TEST(RunFailures, FailedReportStopsCleanlyNamingParticipantAndStep) {
-  TempDir dir("failed");
-  writeFile(dir / "c.case", nullCase(3, 1.0, "fail_at_step: 25"));
-  const auto r = runSwashplate(runArgs(dir, "c.case", 54));
+// The aero's failure injected at time level 25 (ADVANCE 24) stopped the run cleanly: exit 1, the
+// participant and the step named, levels 0..24 kept.
+void expectStoppedByAeroAtStep24(const CommandResult& r, const TempDir& dir) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "at step 24")) << r.output;
   EXPECT_TRUE(contains(r.output, "[aero]")) << r.output;
   EXPECT_TRUE(contains(r.output, "failure injected at step 25")) << r.output;
   const Csv log = readCsv(dir / "out" / "coupling_log.csv");
-  ASSERT_EQ(log.rows.size(), 25u) << "steps 0..24 were accepted and must be kept";
+  EXPECT_EQ(log.rows.size(), 25u) << "steps 0..24 were accepted and must be kept";
   EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "status: failed"));
+}
+
+TEST(RunFailures, FailedReportStopsCleanlyNamingParticipantAndStep) {
+  TempDir dir("failed");
+  writeFile(dir / "c.case", nullCase(3, 1.0, "fail_at_step: 25"));
+  expectStoppedByAeroAtStep24(runSwashplate(runArgs(dir, "c.case", 54)), dir);
 }
 
 // The same failure on the session-3 path (no command lookahead, loads relayed by the
@@ -123,15 +128,9 @@ TEST(RunFailures, FailedReportStopsCleanlyInEveryPipelineMode) {
     const auto r = runSwashplate(runArgs(dir, "c.case", mode.domain), 30s);
     ::unsetenv("SWASHPLATE_LOOKAHEAD");
     ::unsetenv("SWASHPLATE_DIRECT_LOADS");
-    EXPECT_EQ(r.exit_code, 1) << r.output;
-    EXPECT_TRUE(contains(r.output, "at step 24")) << r.output;
-    EXPECT_TRUE(contains(r.output, "[aero]")) << r.output;
-    EXPECT_TRUE(contains(r.output, "failure injected at step 25")) << r.output;
+    expectStoppedByAeroAtStep24(r, dir);
     // FINISH ended every server's wait (none needed the launcher's SIGTERM).
     EXPECT_FALSE(contains(r.output, "stopped by signal")) << r.output;
-    const Csv log = readCsv(dir / "out" / "coupling_log.csv");
-    EXPECT_EQ(log.rows.size(), 25u) << "steps 0..24 were accepted and must be kept";
-    EXPECT_TRUE(contains(readFile(dir / "out" / "summary.txt"), "status: failed"));
   }
 }
 

@@ -211,7 +211,7 @@ TEST(Transport, WaiterWakesOnlyForItsMask) {
                                [&] { return report_bit; }));
 
   const auto publish = [&](protocol::Action a) {
-    protocol::publish(commands, protocol::StepCommand{protocol::Tag{1, 0, 0, 1}, 0.0, 0.1, a, protocol::Scheme::Serial, {}});
+    protocol::publish(commands, protocol::StepCommand{protocol::Tag{1, 0, 0, 1}, 0.0, 0.1, a, protocol::Scheme::Serial, {}, {}});
   };
   WaitSet any_command(p);
   any_command.attach(command_reader.condition(), 0);
