@@ -14,10 +14,10 @@ target_link_libraries(swashplate_adapters PRIVATE swashplate_control ${CMAKE_DL_
 add_subdirectory(control/examples)
 # model "multibody": solvers/structure as the structure server
 target_sources(swashplate_adapters PRIVATE structure/multibody_model.cpp structure/multibody_server.cpp
-  structure/markers.cpp)
+  structure/markers.cpp structure/structural_analysis.cpp)
 target_link_libraries(swashplate_adapters PUBLIC swashplate_structure)
 
-add_executable(swashplate cli/main.cpp)
+add_executable(swashplate cli/main.cpp cli/analyze.cpp)
 target_link_libraries(swashplate PRIVATE swashplate_adapters swashplate_launcher swashplate_orchestrator CLI11::CLI11
   swashplate_warnings)
 add_subdirectory(control/tests)

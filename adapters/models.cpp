@@ -11,6 +11,7 @@
 #include "adapters/kinematics/prescribed_rotor.hpp"
 #include "adapters/structure/multibody_model.hpp"
 #include "adapters/structure/multibody_server.hpp"
+#include "adapters/structure/structural_analysis.hpp"
 #include "adapters/testphysics/oscillator_servers.hpp"
 #include "case.pb.h"
 
@@ -45,6 +46,8 @@ cases::ModelInfo describeMultibody(const casefile::Participant& p) {
   const std::vector<std::string> surfaces(p.surfaces().begin(), p.surfaces().end());
   try {
     for (auto& problem : checkMultibody(p.multibody(), surfaces))
+      info.problems.push_back({std::move(problem.field), std::move(problem.message)});
+    for (auto& problem : checkAnalysis(p.multibody()))  // Multibody.analysis (`swashplate analyze`)
       info.problems.push_back({std::move(problem.field), std::move(problem.message)});
   } catch (const std::exception& e) {
     // The checks passed but the solver library refused the model: still bad input, by name.

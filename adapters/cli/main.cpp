@@ -1,4 +1,5 @@
-// swashplate: `run CASE`, `replay CASE --recording FILE`, `serve ROLE`, `check CASE`, `version`.
+// swashplate: `run CASE`, `replay CASE --recording FILE`, `serve ROLE`, `check CASE`, `analyze CASE`, `version`.
+#include "adapters/cli/analyze.hpp"
 #include "adapters/models.hpp"
 #include "case.pb.h"
 #include "hub/case/case_files.hpp"
@@ -182,6 +183,13 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "validate a case without running it");
   check->add_option("case", case_path, "case file")->required();
 
+  std::string analyze_participant;
+  auto* analyze = app.add_subcommand("analyze", "run the structural analysis of the case's multibody participant "
+                                                "(Multibody.analysis) in process: no coupling, no DDS");
+  analyze->add_option("case", case_path, "case file")->required();
+  analyze->add_option("-o,--output", output, "output folder (default: the case's output.directory)");
+  analyze->add_option("--participant", analyze_participant, "multibody participant (default: the first)");
+
   runtime::ServeOptions serve_options;
   int64_t lease_ms = 4000, config_timeout = 0;
   uint32_t serve_domain = 0;
@@ -216,6 +224,11 @@ int main(int argc, char** argv) {
                std::llround(std::ceil((loaded->value.time().end() - loaded->value.time().start()) / loaded->value.time().dt() - 1e-9)),
                loaded->value.time().dt());
     return 0;
+  }
+  if (analyze->parsed()) {
+    auto loaded = loadValid(case_path);
+    if (!loaded) return kExitBadInput;
+    return adapters::analyzeCase(loaded->value, case_path, output, analyze_participant);
   }
   if (run->parsed()) {
     setUpLogging("run", verbose);

@@ -136,10 +136,20 @@ LowestEigen lowestTangentEigenvalue(StructuralModel& model, double loadFactor, c
     out.failure = os.str();
     return out;
   }
-  Eigen::VectorXd residual;
-  CscMatrix jac = model.jacobianPattern();
-  model.assemble(loadFactor, residual, jac);
-  const Eigen::MatrixXd kd = jac.toDense();
+  Eigen::MatrixXd kd;
+  Eigen::MatrixXd basis;  // joints: the tangent on the null space of the constraint Jacobian
+  if (model.multiplierCount() > 0) {
+    LinearizationOptions lo;
+    lo.loadFactor = loadFactor;
+    const LinearizedSystem s = linearize(model, lo);  // at rest: K is the static tangent with the multipliers' terms
+    basis = s.basis;
+    kd = basis.transpose() * s.stiffness * basis;
+  } else {
+    Eigen::VectorXd residual;
+    CscMatrix jac = model.jacobianPattern();
+    model.assemble(loadFactor, residual, jac);
+    kd = jac.toDense();
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (kd + kd.transpose()));
   if (eig.info() != Eigen::Success) {
     out.failure = "eigensolver failed";
@@ -147,16 +157,13 @@ LowestEigen lowestTangentEigenvalue(StructuralModel& model, double loadFactor, c
   }
   out.ok = true;
   out.value = eig.eigenvalues()(0);
-  out.vector = eig.eigenvectors().col(0);
+  out.vector = basis.size() > 0 ? Eigen::VectorXd(basis * eig.eigenvectors().col(0)) : Eigen::VectorXd(eig.eigenvectors().col(0));
   return out;
 }
 
 }  // namespace
 
 BucklingResult bucklingLoadFactor(StructuralModel& model, const BucklingOptions& options) {
-  if (model.multiplierCount() > 0) {
-    throw std::invalid_argument("bucklingLoadFactor: joints (Lagrange multipliers) are not supported yet");
-  }
   if (!(options.upperLoadFactor > options.lowerLoadFactor)) {
     throw std::invalid_argument("bucklingLoadFactor: upperLoadFactor must exceed lowerLoadFactor");
   }

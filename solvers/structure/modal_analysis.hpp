@@ -66,7 +66,10 @@ double modalAssurance(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b);
 // its zero found by the Illinois (modified regula falsi) method; each evaluation solves the static
 // equilibrium from the reference with load stepping. For a perfect structure the fundamental path
 // continues past the bifurcation (Newton follows it from the reference), so mu changes sign
-// there. The model is left at the equilibrium of the last evaluation.
+// there. With joints, K is the static tangent (the multipliers' geometric stiffness included)
+// projected on the null space N of the constraint Jacobian (N^T K N: the independent coordinates),
+// and the mode is returned over the free DOFs (N v). The model is left at the equilibrium of the
+// last evaluation.
 struct BucklingOptions {
   double lowerLoadFactor = 0.0;
   double upperLoadFactor = 1.0;

@@ -23,3 +23,16 @@ add_test(NAME structure_bo105_hover_dds COMMAND structure_server_tests --gtest_f
 set_tests_properties(structure_bo105_hover_dds PROPERTIES LABELS "validation;integration" TIMEOUT 180)
 add_test(NAME structure_articulated_swashplate COMMAND structure_server_tests --gtest_filter=ArticulatedValidation.*)
 set_tests_properties(structure_articulated_swashplate PROPERTIES LABELS validation TIMEOUT 120)
+# `swashplate analyze` (standalone structural analyses, no DDS): the real binary on the shipped analysis cases
+# (scripts/gen_analysis_cases.py) against closed forms, and its bad-input messages.
+add_executable(structure_analyze_tests analyze_test.cpp)
+target_compile_definitions(structure_analyze_tests PRIVATE SWASHPLATE_SOURCE_ROOT="${SWASHPLATE_SOURCE_DIR}")
+target_link_libraries(structure_analyze_tests PRIVATE swashplate_test_support GTest::gtest_main swashplate_warnings)
+foreach(_t IN ITEMS CantileverModes CantileverBuckling CantileverStatic RotatingBarSteady RotatingBeamFanPlot HingedBladeFloquet Bo105FanPlot)
+  string(REGEX REPLACE "([a-z0-9])([A-Z])" "\\1_\\2" _n ${_t})
+  string(TOLOWER ${_n} _n)
+  add_test(NAME structure_analyze_${_n} COMMAND structure_analyze_tests --gtest_filter=AnalyzeValidation.${_t})
+  set_tests_properties(structure_analyze_${_n} PROPERTIES LABELS validation TIMEOUT 60)
+endforeach()
+add_test(NAME structure_analyze_bad_input COMMAND structure_analyze_tests --gtest_filter=AnalyzeBadInput.*)
+set_tests_properties(structure_analyze_bad_input PROPERTIES LABELS unit TIMEOUT 60)
