@@ -67,6 +67,15 @@ def cantilever(analysis, loads=(), comment=""):
     return lines
 
 
+def rotating_beam(section, rate, analysis):
+    """A 1 m beam along x (10 three-node elements) whose root turns on a revolute about z driven at `rate`."""
+    lines, _ = beam_block(10, 1.0, section)
+    lines.append('    joints { name: "shaft" type: REVOLUTE node_b: "n0" axis { z: 1 } driver { function { rate: '
+                 f'{fmt(rate)} }} }} }}')
+    lines.append("    " + analysis)
+    return lines
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "cases"))
@@ -98,10 +107,8 @@ def main(argv):
         cantilever("analysis { kind: STATIC load_steps: 2 }", ['    loads { node: "TIP" force { z: 0.1 } }']))
 
     # Rotating bar: EA u'' + m W^2 (x + u) = 0, u(0) = 0, u'(L) = 0 -> u(L) = tan(kL)/k - L, k = W sqrt(m/EA).
-    section = dict(ea=400, ga2=1e4, ga3=1e4, gj=1, ei2=1, ei3=1, mass_per_length=1, i22=1e-6, i33=1e-6)
-    lines, tip = beam_block(10, 1.0, section)
-    lines.append('    joints { name: "shaft" type: REVOLUTE node_b: "n0" axis { z: 1 } driver { function { rate: 10 } } }')
-    lines.append('    analysis { kind: STEADY_ROTATION rotor_joint: "shaft" }')
+    lines = rotating_beam(dict(ea=400, ga2=1e4, ga3=1e4, gj=1, ei2=1, ei3=1, mass_per_length=1, i22=1e-6, i33=1e-6),
+                          10, 'analysis { kind: STEADY_ROTATION rotor_joint: "shaft" }')
     cases["rotating_bar_steady"] = case(
         "rotating_bar_steady", "Uniform bar spinning about a perpendicular axis at its root: steady axial stretch.",
         """# Steady rotation of a uniform beam, L = 1 m, EA = 400 N, m = 1 kg/m, root on a revolute driven at 10 rad/s
@@ -112,10 +119,8 @@ def main(argv):
         lines)
 
     # Rotating uniform cantilever, no hub offset: lambda = W sqrt(m L^4/EI) = W with m = L = EI2 = 1.
-    section = dict(ea=1e6, ga2=1e6, ga3=1e6, gj=1, ei2=1, ei3=4, mass_per_length=1, i22=1e-6, i33=1e-6)
-    lines, tip = beam_block(10, 1.0, section)
-    lines.append('    joints { name: "shaft" type: REVOLUTE node_b: "n0" axis { z: 1 } driver { function { rate: 0 } } }')
-    lines.append('    analysis { kind: FAN_PLOT rotor_joint: "shaft" speed_min: 0 speed_max: 12 speed_count: 7 modes: 3 }')
+    lines = rotating_beam(dict(ea=1e6, ga2=1e6, ga3=1e6, gj=1, ei2=1, ei3=4, mass_per_length=1, i22=1e-6, i33=1e-6),
+                          0, 'analysis { kind: FAN_PLOT rotor_joint: "shaft" speed_min: 0 speed_max: 12 speed_count: 7 modes: 3 }')
     cases["rotating_beam_fan"] = case(
         "rotating_beam_fan", "Rotating uniform cantilever: fan plot of flap and lag against lambda.",
         """# The rotating uniform cantilever without hub offset (Wright et al.; issue 3 validation 4), L = 1 m,

@@ -28,7 +28,8 @@ set_tests_properties(structure_articulated_swashplate PROPERTIES LABELS validati
 add_executable(structure_analyze_tests analyze_test.cpp)
 target_compile_definitions(structure_analyze_tests PRIVATE SWASHPLATE_SOURCE_ROOT="${SWASHPLATE_SOURCE_DIR}")
 target_link_libraries(structure_analyze_tests PRIVATE swashplate_test_support GTest::gtest_main swashplate_warnings)
-foreach(_t IN ITEMS CantileverModes CantileverBuckling CantileverStatic RotatingBarSteady RotatingBeamFanPlot HingedBladeFloquet Bo105FanPlot)
+foreach(_t IN ITEMS CantileverModes CantileverBuckling CantileverStatic RotatingBarSteady RotatingBeamFanPlot HingedBladeFloquet HingedBladeModes
+    Bo105FanPlot)
   string(REGEX REPLACE "([a-z0-9])([A-Z])" "\\1_\\2" _n ${_t})
   string(TOLOWER ${_n} _n)
   add_test(NAME structure_analyze_${_n} COMMAND structure_analyze_tests --gtest_filter=AnalyzeValidation.${_t})

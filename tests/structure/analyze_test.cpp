@@ -54,6 +54,15 @@ Table readTable(const std::filesystem::path& path) {
   return t;
 }
 
+// The damped flap of hinged_blade_floquet.case in closed form: a rigid uniform blade of mass m from the hinge at
+// e R to R = 1 m on a hub turning at W, flap damper for zeta: I_h b'' + c b' + I_h nu^2 W^2 b = 0 with
+// I_h = m l^2/3, nu^2 = 1 + 3e/(2(1-e)).
+struct HingedBlade {
+  double e = 0.2, m = 10.0, l = 0.8, w = 2 * std::numbers::pi, zeta = 0.05;
+  double ih = m * l * l / 3, nu = std::sqrt(1 + 1.5 * e / (1 - e)), c = 2 * zeta * ih * nu * w;
+  std::complex<double> lambda() const { return {-c / (2 * ih), std::sqrt(nu * nu * w * w - c * c / (4 * ih * ih))}; }
+};
+
 // Runs `swashplate analyze CASE --output DIR`; expects exit 0.
 void analyze(const std::string& name, const TempDir& dir) {
   const CommandResult r = runSwashplate({"analyze", (kCases / (name + ".case")).string(), "--output", dir.path().string()});
@@ -155,10 +164,7 @@ TEST(AnalyzeValidation, HingedBladeFloquet) {
   analyze("hinged_blade_floquet", dir);
   const Table t = readTable(dir / "floquet.csv");
   ASSERT_EQ(t.rows.size(), 2u);
-  const double e = 0.2, m = 10.0, l = 0.8, w = 2 * std::numbers::pi, zeta = 0.05;
-  const double ih = m * l * l / 3, nu = std::sqrt(1 + 1.5 * e / (1 - e)), c = 2 * zeta * ih * nu * w;
-  const std::complex<double> lambda(-c / (2 * ih), std::sqrt(nu * nu * w * w - c * c / (4 * ih * ih)));
-  const std::complex<double> mu = std::exp(lambda * 1.0);  // T = 1 s
+  const std::complex<double> mu = std::exp(HingedBlade{}.lambda() * 1.0);  // T = 1 s
   for (std::size_t i = 0; i < 2; ++i) {
     const std::complex<double> found(t.number(i, "multiplier_real"), t.number(i, "multiplier_imag"));
     const std::complex<double> closest = std::abs(found - mu) < std::abs(found - std::conj(mu)) ? mu : std::conj(mu);
@@ -166,6 +172,29 @@ TEST(AnalyzeValidation, HingedBladeFloquet) {
     EXPECT_NEAR(t.number(i, "modulus") / std::abs(mu) - 1.0, 0.0, 5e-3);
   }
   EXPECT_LT(t.number(0, "multiplier_imag") * t.number(1, "multiplier_imag"), 0.0) << "a conjugate pair";
+}
+
+// MODAL about the steady rotation (rotating frame, Coriolis, the joints eliminated) on the hinged blade of
+// hinged_blade_floquet.case with its analysis block switched: the closed-form damped flap mode, 0.5%.
+TEST(AnalyzeValidation, HingedBladeModes) {
+  TempDir dir("analyze_hinged_modes");
+  std::string text = readFile(kCases / "hinged_blade_floquet.case");
+  const std::string from = "analysis { kind: FLOQUET rotor_joint: \"shaft\" steps_per_period: 400 eigenvalues: 2 }";
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "analysis { kind: MODAL about: STEADY_ROTATION_EQUILIBRIUM rotor_joint: \"shaft\" }");
+  writeFile(dir / "modes.case", text);
+  const CommandResult r = runSwashplate({"analyze", (dir / "modes.case").string(), "--output", (dir / "out").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Table t = readTable(dir / "out" / "modes.csv");
+  ASSERT_EQ(t.rows.size(), 1u);  // one free coordinate: the flap
+  const HingedBlade b;
+  const double damped = b.lambda().imag();
+  EXPECT_NEAR(t.number(0, "frequency_hz") / (damped / (2 * std::numbers::pi)) - 1.0, 0.0, 5e-3);
+  EXPECT_NEAR(t.number(0, "frequency_per_rev") / (damped / b.w) - 1.0, 0.0, 5e-3);
+  EXPECT_NEAR(t.number(0, "damping_ratio") / b.zeta - 1.0, 0.0, 5e-3);
+  EXPECT_EQ(t.text(0, "dominant_node"), "blade");
+  EXPECT_EQ(t.text(0, "dominant_dof"), "ry");
 }
 
 // The BO105-like rotor's fan plot (bo105_hover.case's structure): at the rotor speed 44.4 rad/s the
