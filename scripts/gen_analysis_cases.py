@@ -180,7 +180,9 @@ def main(argv):
            "# structure alone (four blades, pitch bearings, rigid hub; no aero) from 4.44 to 48.84 rad/s;\n"
            "# scripts/plot_fan.py OUT/fan_plot.csv draws it. The blade modes of the four blades come in groups\n"
            "# of four (collective, cyclic, reactionless): at 44.4 rad/s the first lag group is near 0.7/rev and the\n"
-           "# first flap group near 1.12/rev (the published BO105 values the case was tuned to).\n") + fan
+           "# first flap group near 1.12/rev (the published BO105 values the case was tuned to). Near 20 rad/s the\n"
+           "# two groups veer (the MAC between neighbouring speeds falls to 0.83 there): flap and lag exchange\n"
+           "# branches, so each drawn line changes character (docs/images/fan_plot_bo105.png).\n") + fan
     cases["bo105_fan"] = fan
 
     for name, text in cases.items():
