@@ -9,7 +9,10 @@ struct Cantilever {
   int tip = 0;
 };
 
-inline Cantilever makeCantilever(int elements, int nodesPerElement, double length, const BeamSection& section) {
+// The root clamped by elimination (clampNode), or with clampByJoint by a clamp joint to the ground
+// (Lagrange multipliers).
+inline Cantilever makeCantilever(int elements, int nodesPerElement, double length, const BeamSection& section,
+                                 bool clampByJoint = false) {
   Cantilever c;
   const int nNodes = elements * (nodesPerElement - 1) + 1;
   for (int i = 0; i < nNodes; ++i) {
@@ -22,7 +25,12 @@ inline Cantilever makeCantilever(int elements, int nodesPerElement, double lengt
       c.model.addBeam3({2 * e, 2 * e + 1, 2 * e + 2}, section);
     }
   }
-  c.model.clampNode(0);
+  if (clampByJoint) {
+    JointSpec clamp;  // default: a clamp of node 0 to the ground
+    c.model.addJoint(clamp);
+  } else {
+    c.model.clampNode(0);
+  }
   c.tip = nNodes - 1;
   return c;
 }

@@ -195,6 +195,27 @@ void eulerBuckling(int elements, int nodesPerElement) {
 TEST(ValidationBuckling, EulerCantileverThreeNode) { eulerBuckling(10, 3); }
 TEST(ValidationBuckling, EulerCantileverTwoNode) { eulerBuckling(20, 2); }
 
+// The root held by a clamp joint (Lagrange multipliers) instead of by elimination: the same critical
+// load (the tangent projected on the null space of the constraint Jacobian), the mode over the free DOFs.
+TEST(Buckling, ClampJointGivesTheEliminatedClampsLoad) {
+  const BeamSection section = diagonalSection(1e6, 1e6, 1e6, 1.0, 1.0, 4.0);
+  BucklingOptions opt;
+  opt.upperLoadFactor = 4.0;
+  double factor[2] = {0.0, 0.0};
+  for (const bool joint : {false, true}) {
+    auto c = makeCantilever(10, 3, 1.0, section, joint);
+    c.model.addPointLoad({c.tip, Vec3(-1.0, 0.0, 0.0), Vec3::Zero(), false});
+    c.model.finalize();
+    EXPECT_EQ(c.model.multiplierCount(), joint ? 6 : 0);
+    const BucklingResult r = bucklingLoadFactor(c.model, opt);
+    ASSERT_TRUE(r.converged) << r.failure;
+    EXPECT_EQ(r.mode.size(), c.model.freeDofCount());
+    factor[joint] = r.loadFactor;
+  }
+  EXPECT_NEAR(factor[1] / factor[0] - 1.0, 0.0, 1e-6) << factor[0] << " " << factor[1];
+  EXPECT_NEAR(factor[1] / (kPi * kPi / 4) - 1.0, 0.0, 1e-2);
+}
+
 // Below the bracket's lower end nothing buckles: the solver says so instead of returning a number.
 TEST(Buckling, ReportsWhenNoStabilityLossIsBracketed) {
   auto c = makeCantilever(5, 2, 1.0, diagonalSection(1e6, 1e6, 1e6, 1.0, 1.0, 1.0));
