@@ -1,4 +1,6 @@
-// swashplate: `run CASE`, `replay CASE --recording FILE`, `serve ROLE`, `check CASE`, `ctl ACTION`, `version`.
+// swashplate: `run CASE`, `replay CASE --recording FILE`, `serve ROLE`, `check CASE`, `analyze CASE`,
+// `ctl ACTION`, `version`.
+#include "adapters/cli/analyze.hpp"
 #include "adapters/models.hpp"
 #include "case.pb.h"
 #include "hub/case/case_files.hpp"
@@ -184,6 +186,13 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "validate a case without running it");
   check->add_option("case", case_path, "case file")->required();
 
+  std::string analyze_participant;
+  auto* analyze = app.add_subcommand("analyze", "run the structural analysis of the case's multibody participant "
+                                                "(Multibody.analysis) in process: no coupling, no DDS");
+  analyze->add_option("case", case_path, "case file")->required();
+  analyze->add_option("-o,--output", output, "output folder (default: the case's output.directory)");
+  analyze->add_option("--participant", analyze_participant, "multibody participant (default: the first)");
+
   runtime::ServeOptions serve_options;
   int64_t lease_ms = 4000, config_timeout = 0;
   uint32_t serve_domain = 0;
@@ -233,6 +242,11 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (ctl->parsed()) return orchestrator::runCtl(ctl_options);
+  if (analyze->parsed()) {
+    auto loaded = loadValid(case_path);
+    if (!loaded) return kExitBadInput;
+    return adapters::analyzeCase(loaded->value, case_path, output, analyze_participant);
+  }
   if (run->parsed()) {
     setUpLogging("run", verbose);
     return runCase(case_path, output, domain, profile, quiet);
