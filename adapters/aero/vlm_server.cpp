@@ -6,6 +6,7 @@
 #include "hub/protocol/layout.hpp"
 #include "solvers/aero/strip/airfoil_table.hpp"
 #include "solvers/aero/strip/rotor.hpp"
+#include "solvers/aero/strip/state_blob.hpp"
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 #include "solvers/aero/vlm/uvlm_solver.hpp"
 #include "solvers/aero/vlm/vtk_output.hpp"
@@ -16,12 +17,17 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace swashplate::adapters {
 
@@ -35,6 +41,122 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // Same sample radii and tags as the strip server, so the two servers' channels line up.
 
 Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// Checkpoint file of one vlm participant: <directory>/<name>.vlm-state, a strip::StateBlob (the
+// shared versioned format: exact IEEE-754 bit patterns, errors naming byte and field) of this kind
+// and version. Bump the version whenever the fields written below change.
+constexpr std::string_view kStateKind = "vlm-aero-server";
+constexpr std::uint32_t kStateVersion = 1;
+
+void writeDoubles(strip::StateBlobWriter& out, const std::vector<double>& v) {
+  out.u64(v.size());
+  for (const double x : v) out.f64(x);
+}
+
+// A list of doubles whose length the model fixes (`expected`), or, with expected = -1, any length
+// that fits in the blob (`limit` values: a corrupt count must not allocate beyond the file).
+std::vector<double> readDoubles(strip::StateBlobReader& in, std::string_view field, std::uint64_t expected,
+                                std::uint64_t limit) {
+  const std::string count_field = std::string(field) + " count";
+  const std::uint64_t n = expected == static_cast<std::uint64_t>(-1) ? in.u64(count_field) : in.count(count_field, expected);
+  if (n > limit)
+    throw strip::StateBlobError(fmt::format("field '{}': count {} exceeds what the blob can hold ({} values)", field,
+                                            n, limit));
+  std::vector<double> v(n);
+  for (double& x : v) x = in.f64(field);
+  return v;
+}
+
+void writeKinematics(strip::StateBlobWriter& out, const vlm::StationKinematics& k) {
+  for (int a = 0; a < 3; ++a) out.f64(k.position[a]);
+  out.f64(k.orientation.w());
+  out.f64(k.orientation.x());
+  out.f64(k.orientation.y());
+  out.f64(k.orientation.z());
+  for (int a = 0; a < 3; ++a) out.f64(k.velocity[a]);
+  for (int a = 0; a < 3; ++a) out.f64(k.angular_velocity[a]);
+}
+
+vlm::StationKinematics readKinematics(strip::StateBlobReader& in) {
+  vlm::StationKinematics k;
+  for (int a = 0; a < 3; ++a) k.position[a] = in.f64("factored kinematics position");
+  k.orientation.w() = in.f64("factored kinematics orientation w");
+  k.orientation.x() = in.f64("factored kinematics orientation x");
+  k.orientation.y() = in.f64("factored kinematics orientation y");
+  k.orientation.z() = in.f64("factored kinematics orientation z");
+  for (int a = 0; a < 3; ++a) k.velocity[a] = in.f64("factored kinematics velocity");
+  for (int a = 0; a < 3; ++a) k.angular_velocity[a] = in.f64("factored kinematics angular velocity");
+  return k;
+}
+
+// The whole vlm::SolverState: per surface the wake (node rows, nodes, ring circulations, ages,
+// core radii, the last two node velocities = the Adams-Bashforth 2 history, the truncation flag:
+// the far wake attaches to a truncated wake), the bound circulation (the surface state), then the
+// step count, time, last dt and the kinematics of the factored lattice. The helical far wake is
+// built from these each evaluation, so it needs nothing of its own.
+void writeSolverState(strip::StateBlobWriter& out, const vlm::SolverState& s) {
+  out.u64(s.wakes.size());
+  for (std::size_t k = 0; k < s.wakes.size(); ++k) {
+    const vlm::WakeState& w = s.wakes[k];
+    out.u64(static_cast<std::uint64_t>(w.rows));
+    writeDoubles(out, w.nodes);
+    writeDoubles(out, w.gamma);
+    writeDoubles(out, w.age);
+    writeDoubles(out, w.core0);
+    writeDoubles(out, w.velocity);
+    writeDoubles(out, w.velocity_prev);
+    out.flag(w.truncated);
+    writeDoubles(out, s.bound_gamma[k]);
+  }
+  out.u64(static_cast<std::uint64_t>(s.steps));
+  out.f64(s.time);
+  out.f64(s.last_dt);
+  out.u64(s.factored_kinematics.size());
+  for (const auto& surface : s.factored_kinematics) {
+    out.u64(surface.size());
+    for (const auto& k : surface) writeKinematics(out, k);
+  }
+}
+
+// `stations` and `panels` per surface of the model restoring; `limit` bounds any count (values
+// the blob can hold). Sizes are checked here against the model, and again by restoreState.
+vlm::SolverState readSolverState(strip::StateBlobReader& in, const std::vector<std::size_t>& stations,
+                                 const std::vector<std::size_t>& panels, std::uint64_t limit) {
+  vlm::SolverState s;
+  const std::size_t surfaces = in.count("surface count", stations.size());
+  s.wakes.resize(surfaces);
+  s.bound_gamma.resize(surfaces);
+  constexpr auto any = static_cast<std::uint64_t>(-1);
+  for (std::size_t k = 0; k < surfaces; ++k) {
+    vlm::WakeState& w = s.wakes[k];
+    const std::uint64_t rows = in.u64("wake rows");
+    if (rows > limit) throw strip::StateBlobError(fmt::format("field 'wake rows': {} exceeds the blob", rows));
+    w.rows = static_cast<int>(rows);
+    const std::uint64_t nodes = 3 * rows * (stations[k] + 1);
+    const std::uint64_t rings = (rows > 0 ? rows - 1 : 0) * stations[k];
+    w.nodes = readDoubles(in, "wake nodes", nodes, limit);
+    w.gamma = readDoubles(in, "wake circulation", rings, limit);
+    w.age = readDoubles(in, "wake age", rows, limit);
+    w.core0 = readDoubles(in, "wake core radius", rows > 0 ? stations[k] : any, limit);
+    w.velocity = readDoubles(in, "wake velocity", nodes, limit);
+    w.velocity_prev = readDoubles(in, "wake previous velocity", nodes, limit);
+    w.truncated = in.flag("wake truncated");
+    s.bound_gamma[k] = readDoubles(in, "bound circulation", panels[k], limit);
+  }
+  s.steps = static_cast<int>(in.u64("steps"));
+  s.time = in.f64("time");
+  s.last_dt = in.f64("last dt");
+  const std::uint64_t factored = in.u64("factored kinematics surface count");
+  if (factored != 0 && factored != surfaces)
+    throw strip::StateBlobError(fmt::format("field 'factored kinematics surface count': {}, expected 0 or {}",
+                                            factored, surfaces));
+  s.factored_kinematics.resize(factored);
+  for (std::size_t k = 0; k < factored; ++k) {
+    const std::uint64_t n = in.count("factored kinematics station count", stations[k]);
+    for (std::uint64_t i = 0; i < n; ++i) s.factored_kinematics[k].push_back(readKinematics(in));
+  }
+  return s;
+}
 
 class VlmServer final : public runtime::Server {
  public:
@@ -184,12 +306,69 @@ class VlmServer final : public runtime::Server {
     evaluate(in, in.time - last_time_, out);
   }
 
+  // At a step boundary: the solver's whole state (writeSolverState) and the server's own (the
+  // time last evaluated, whether it has stepped, the last VTK level). The orchestrator does not
+  // send CHECKPOINT/RESTORE commands yet; the runtime hooks and this file are ready for it.
+  void checkpoint(const std::filesystem::path& directory) override {
+    strip::StateBlobWriter out(kStateKind, kStateVersion);
+    writeSolverState(out, solver_->saveState());
+    out.flag(stepped_);
+    out.f64(last_time_);
+    out.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(vtk_last_level_)));
+    const std::filesystem::path file = statePath(directory);
+    std::ofstream stream(file, std::ios::binary | std::ios::trunc);
+    stream.write(reinterpret_cast<const char*>(out.bytes().data()), static_cast<std::streamsize>(out.bytes().size()));
+    if (!stream) throw std::runtime_error(fmt::format("{}: cannot write its checkpoint {}", name_, file.string()));
+  }
+
+  // Reads everything before changing anything: a refused file leaves the server as it was.
+  void restore(const std::filesystem::path& directory) override {
+    const std::filesystem::path file = statePath(directory);
+    std::ifstream stream(file, std::ios::binary);
+    if (!stream) throw std::runtime_error(fmt::format("{}: cannot read its checkpoint {}", name_, file.string()));
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+    strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
+    std::vector<std::size_t> stations, panels;
+    for (std::size_t k = 0; k < solver_->surfaceCount(); ++k) {
+      stations.push_back(surfaces_[k].stations);
+      panels.push_back(solver_->boundCirculation(k).size());
+    }
+    vlm::SolverState state;
+    bool stepped = false;
+    double last_time = 0.0;
+    std::int64_t vtk_level = -1;
+    try {
+      state = readSolverState(in, stations, panels, bytes.size() / 8);
+      stepped = in.flag("stepped");
+      last_time = in.f64("last time");
+      vtk_level = static_cast<std::int64_t>(in.u64("last vtk level"));
+      in.finish();
+    } catch (const strip::StateBlobError& e) {
+      // The reader names the file and byte; the count checks above name only the field.
+      const std::string what = e.what();
+      if (what.find(file.string()) != std::string::npos) throw;
+      throw strip::StateBlobError(fmt::format("{}: {}", file.string(), what));
+    }
+    try {
+      solver_->restoreState(state);
+    } catch (const std::invalid_argument& e) {
+      throw strip::StateBlobError(fmt::format("{}: {}", file.string(), e.what()));
+    }
+    stepped_ = stepped;
+    last_time_ = last_time;
+    vtk_last_level_ = static_cast<int32_t>(vtk_level);
+  }
+
  private:
   struct Surface {
     std::string name;
     std::size_t stations = 0;
     std::vector<vlm::StationKinematics> kinematics;
   };
+
+  std::filesystem::path statePath(const std::filesystem::path& directory) const {
+    return directory / (name_ + ".vlm-state");
+  }
 
   [[noreturn]] void fail(const std::string& message) const {
     throw std::invalid_argument(fmt::format("participant '{}' (model vlm): {}", name_, message));

@@ -590,7 +590,29 @@ void UvlmSolver::step(std::span<const std::vector<StationKinematics>> kinematics
   } else {
     shed(dt);
   }
+  const std::vector<std::vector<double>> previous = state_.bound_gamma;
+  solveCirculation(kinematics, free_stream);
+  evaluateSystem(free_stream, first ? nullptr : &previous, dt, true);
+  ++state_.steps;
+  if (!first) {
+    state_.time += dt;
+    state_.last_dt = dt;
+  }
+}
 
+void UvlmSolver::solveFrozenWake(std::span<const std::vector<StationKinematics>> kinematics,
+                                 const Eigen::Vector3d& free_stream) {
+  if (!free_stream.allFinite()) throw std::invalid_argument("vlm: NaN free stream");
+  for (const WakeState& w : state_.wakes) {
+    if (w.rows < 1) throw std::invalid_argument("vlm: solveFrozenWake needs a wake (step once, or restoreState)");
+  }
+  buildLattices(kinematics);
+  solveCirculation(kinematics, free_stream);
+  evaluateSystem(free_stream, nullptr, 0.0, false);
+}
+
+void UvlmSolver::solveCirculation(std::span<const std::vector<StationKinematics>> kinematics,
+                                  const Eigen::Vector3d& free_stream) {
   // The influence matrix is invariant under rigid motion of the whole lattice (a rotor turning
   // at constant pitch), so its factorization is kept until the shape changes. It depends on the
   // lattice alone, so a new one is built and factored on its own thread while the wake's
@@ -598,6 +620,7 @@ void UvlmSolver::step(std::span<const std::vector<StationKinematics>> kinematics
   // in parallel with the wake evaluation (a deforming blade refactors every step).
   std::future<void> factorization;
   if (!lu_valid_ || !latticeMovedRigidly()) {
+    state_.factored_kinematics.assign(kinematics.begin(), kinematics.end());
     factorization = std::async(std::launch::async, [this] {
       lu_.compute(influenceMatrix(nullptr, 0.0));
       lu_nodes_ = allNodes();
@@ -630,14 +653,15 @@ void UvlmSolver::step(std::span<const std::vector<StationKinematics>> kinematics
     ++factorizations_;
   }
   const Eigen::VectorXd gamma = lu_.solve(rhs);
-  const std::vector<std::vector<double>> previous = state_.bound_gamma;
-  {
-    Eigen::Index i = 0;
-    for (auto& g : state_.bound_gamma) {
-      for (double& v : g) v = gamma(i++);
-    }
+  Eigen::Index i = 0;
+  for (auto& g : state_.bound_gamma) {
+    for (double& v : g) v = gamma(i++);
   }
+}
 
+void UvlmSolver::evaluateSystem(const Eigen::Vector3d& free_stream,
+                                const std::vector<std::vector<double>>* previous_gamma, double dt,
+                                bool wake_velocity) {
   // One evaluation of the whole vortex system: bound-segment midpoints (loads) and wake nodes
   // (next convection).
   SegmentSoA all;
@@ -649,7 +673,7 @@ void UvlmSolver::step(std::span<const std::vector<StationKinematics>> kinematics
     targets.push(0.5 * (all.x1[s] + all.x2[s]), 0.5 * (all.y1[s] + all.y2[s]), 0.5 * (all.z1[s] + all.z2[s]));
   }
   // The next step's convection decides whether the wake nodes need their velocity.
-  const bool free_wake = convection() != WakeConvection::kPrescribed;
+  const bool free_wake = wake_velocity && convection() != WakeConvection::kPrescribed;
   if (free_wake) appendWakeNodes(targets);
   evaluator_->evaluate(all, targets, options_.core_model, u);
   if (free_wake) {
@@ -659,7 +683,7 @@ void UvlmSolver::step(std::span<const std::vector<StationKinematics>> kinematics
         setVec(w.velocity, i, free_stream + Eigen::Vector3d(u.x[t], u.y[t], u.z[t]));
       }
     }
-  } else if (options_.convection != WakeConvection::kPrescribed) {
+  } else if (wake_velocity && options_.convection != WakeConvection::kPrescribed) {
     // Prescribed start of a free wake: the velocity it moved at, so that the first free step
     // (Adams-Bashforth 2) has a history.
     const Eigen::Vector3d v = free_stream + options_.prescribed_inflow;
@@ -667,12 +691,7 @@ void UvlmSolver::step(std::span<const std::vector<StationKinematics>> kinematics
       for (std::size_t i = 0; i < w.nodes.size() / 3; ++i) setVec(w.velocity, i, v);
     }
   }
-  computeLoads(all, u, free_stream, first ? nullptr : &previous, dt);
-  ++state_.steps;
-  if (!first) {
-    state_.time += dt;
-    state_.last_dt = dt;
-  }
+  computeLoads(all, u, free_stream, previous_gamma, dt);
 }
 
 void UvlmSolver::solveSteady(std::span<const std::vector<StationKinematics>> kinematics,
@@ -740,6 +759,24 @@ void UvlmSolver::restoreState(const SolverState& state) {
         w.gamma.size() != (rows > 0 ? rows - 1 : 0) * ns || (rows > 0 && w.core0.size() != ns)) {
       throw std::invalid_argument("vlm: state does not match surface " + std::to_string(k));
     }
+  }
+  const auto& fk = state.factored_kinematics;
+  if (!fk.empty()) {
+    if (fk.size() != surfaces_.size()) {
+      throw std::invalid_argument("vlm: state's factored kinematics has the wrong number of surfaces");
+    }
+    for (std::size_t k = 0; k < surfaces_.size(); ++k) {
+      if (fk[k].size() != surfaces_[k].stations.size()) {
+        throw std::invalid_argument("vlm: state's factored kinematics does not match surface " + std::to_string(k));
+      }
+    }
+    // The same lattice and the same factorization code give the same bits as when it was saved.
+    buildLattices(fk);
+    lu_.compute(influenceMatrix(nullptr, 0.0));
+    lu_nodes_ = allNodes();
+    lu_valid_ = true;
+  } else {
+    lu_valid_ = false;
   }
   state_ = state;
 }

@@ -103,6 +103,11 @@ struct SolverState {
   int steps = 0;                                // committed steps
   double time = 0.0;                            // s
   double last_dt = 0.0;                         // s
+  // Kinematics of the lattice the influence matrix was last factored at (empty: none yet). The
+  // factorization is reused while the lattice moves rigidly, so the solve's last bits depend on
+  // where it was factored: restoreState refactors at these kinematics, which makes a restored
+  // solver (also a fresh one) continue bit for bit.
+  std::vector<std::vector<StationKinematics>> factored_kinematics;
 };
 
 class UvlmSolver {
@@ -114,6 +119,12 @@ class UvlmSolver {
   // (m/s). Convects and sheds the wake, solves for the bound circulation, computes the loads.
   void step(std::span<const std::vector<StationKinematics>> kinematics, const Eigen::Vector3d& free_stream,
             double dt);
+
+  // Solves the bound circulation and the loads for the current wake, which stays as it is (no
+  // convection, no shedding, no time step; the dGamma/dt term is left out): one iteration of a
+  // relaxation (periodic) free wake, see hover_relaxation.hpp. Needs a wake (after a step or
+  // restoreState).
+  void solveFrozenWake(std::span<const std::vector<StationKinematics>> kinematics, const Eigen::Vector3d& free_stream);
 
   // Classic steady VLM: a flat wake of length wake_length (m) along the free stream, with the
   // Kutta condition implicit. Sets bound circulation and loads; the unsteady wake is untouched.
@@ -143,7 +154,9 @@ class UvlmSolver {
   void setEvaluator(const VelocityEvaluator* evaluator) { evaluator_ = evaluator ? evaluator : &direct_; }
 
   SolverState saveState() const { return state_; }
-  void restoreState(const SolverState& state);  // throws std::invalid_argument on size mismatch
+  // Throws std::invalid_argument on a size mismatch; refactors the influence matrix at
+  // state.factored_kinematics (the solver is then as it was when the state was saved).
+  void restoreState(const SolverState& state);
 
  private:
   struct BoundOwner {
@@ -153,6 +166,12 @@ class UvlmSolver {
     int row;       // lattice row of a spanwise segment, -1 for a chordwise one
   };
   void buildLattices(std::span<const std::vector<StationKinematics>> kinematics);
+  // The surface solve for the current lattice and wake: sets state_.bound_gamma.
+  void solveCirculation(std::span<const std::vector<StationKinematics>> kinematics, const Eigen::Vector3d& free_stream);
+  // One evaluation of the whole system at the bound segments (loads) and, when wake_velocity, at
+  // the wake nodes (their velocity for the next convection).
+  void evaluateSystem(const Eigen::Vector3d& free_stream, const std::vector<std::vector<double>>* previous_gamma,
+                      double dt, bool wake_velocity);
   void advanceWake(const Eigen::Vector3d& free_stream, double dt);
   void shed(double dt);
   // Bound segments of every surface; the trailing-edge line merges the first wake ring row of

@@ -1,0 +1,190 @@
+// The vortex-lattice aero server in process (no DDS): its CHECKPOINT/RESTORE hooks. Player
+// (prescribed_rotor) and server in lockstep as the runtime drives them, on the free-wake hover case
+// with a prescribed start, a short free wake and the helical far wake, so that every piece of the
+// solver state (wake nodes, circulations, ages, cores, the Adams-Bashforth 2 history, the far wake
+// attached to the truncated wake, the bound circulation, the factored lattice) is live.
+#include "adapters/models.hpp"
+#include "case.pb.h"
+#include "hub/case/case_files.hpp"
+#include "hub/case/case_loader.hpp"
+#include "hub/case/case_validation.hpp"
+#include "solvers/aero/strip/state_blob.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace swashplate::testing {
+namespace {
+
+std::filesystem::path sourceRoot() { return SWASHPLATE_SOURCE_ROOT; }
+bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+casefile::Case freeWakeCase() {
+  auto loaded = cases::loadCase(sourceRoot() / "cases" / "vlm_hover_free_wake.case");
+  cases::inlineReferencedFiles(loaded);
+  cases::applyDefaults(loaded.value);
+  casefile::VlmAero& cfg = *loaded.value.mutable_participants(1)->mutable_vlm_aero();
+  cfg.set_vtk_interval(0);
+  cfg.set_max_wake_rows(12);  // 120 deg of free wake: truncated after 12 steps
+  cfg.set_far_wake_revolutions(2.0);
+  cfg.set_prescribed_start(true);
+  cfg.mutable_prescribed_inflow()->set_z(-6.28);
+  cases::requireValid(loaded, adapters::modelInfo);
+  return loaded.value;
+}
+
+// Player (participant 0) and vlm server (participant 1) in lockstep, serial scheme.
+struct Lockstep {
+  explicit Lockstep(const casefile::Case& c)
+      : rotor(adapters::makeServer(c, c.participants(0))), aero(adapters::makeServer(c, c.participants(1))),
+        dt(c.time().dt()) {
+    rotor->initialize({0, 0.0, {}, {}}, kinematics);
+    aero->initialize({0, 0.0, kinematics.surfaces, {}}, loads);
+  }
+  runtime::StepContext context(int n) const { return {{1, n, 0, 0}, n * dt, dt, protocol::Scheme::Serial}; }
+  runtime::StepOutputs advanceAero(runtime::Server& server, int n, const runtime::StepOutputs& kin) const {
+    runtime::StepOutputs out;
+    server.advance(context(n), {n + 1, (n + 1) * dt, kin.surfaces, {}}, out);
+    return out;
+  }
+  void step(int n) {
+    rotor->advance(context(n), {n, n * dt, loads.surfaces, {}}, kinematics);
+    loads = advanceAero(*aero, n, kinematics);
+  }
+  std::unique_ptr<runtime::Server> rotor;
+  std::unique_ptr<runtime::Server> aero;
+  double dt;
+  runtime::StepOutputs kinematics;
+  runtime::StepOutputs loads;
+};
+
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("swashplate_vlm_ckpt_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::vector<char> readBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void writeBytes(const std::filesystem::path& file, const std::vector<char>& bytes) {
+  std::ofstream(file, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::string restoreError(runtime::Server& server, const std::filesystem::path& dir) {
+  try {
+    server.restore(dir);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Checkpoint at step 16 (free wake for 4 steps, far wake attached), 8 more steps; a fresh server
+// restored from the file, and the original sent back to it, repeat those 8 steps bit for bit.
+TEST(VlmServer, CheckpointRestoreIsBitForBit) {
+  const casefile::Case c = freeWakeCase();
+  const auto dir = scratch("bit");
+  Lockstep run(c);
+  constexpr int kAt = 16, kAfter = 8;
+  for (int n = 0; n < kAt; ++n) run.step(n);
+  run.aero->checkpoint(dir);
+  ASSERT_TRUE(std::filesystem::exists(dir / "aero.vlm-state"));
+  std::vector<runtime::StepOutputs> kin_after, first;
+  for (int n = kAt; n < kAt + kAfter; ++n) {
+    run.step(n);
+    kin_after.push_back(run.kinematics);
+    first.push_back(run.loads);
+  }
+  auto fresh = adapters::makeServer(c, c.participants(1));
+  runtime::StepOutputs ignored;
+  fresh->initialize({0, 0.0, kin_after.front().surfaces, {}}, ignored);  // a different state, replaced
+  fresh->restore(dir);
+  run.aero->restore(dir);
+  for (std::size_t k = 0; k < kin_after.size(); ++k) {
+    const int n = kAt + static_cast<int>(k);
+    for (runtime::Server* server : {fresh.get(), run.aero.get()}) {
+      const runtime::StepOutputs again = run.advanceAero(*server, n, kin_after[k]);
+      ASSERT_EQ(again.sensors, first[k].sensors) << "step " << n;  // exact: bit for bit
+      ASSERT_EQ(again.surfaces, first[k].surfaces) << "step " << n;
+    }
+  }
+  // The state carried matters: a server that skipped the restore differs.
+  auto unrestored = adapters::makeServer(c, c.participants(1));
+  unrestored->initialize({0, 0.0, kin_after.front().surfaces, {}}, ignored);
+  EXPECT_NE(run.advanceAero(*unrestored, kAt, kin_after.front()).sensors, first.front().sensors);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(VlmServer, RestoreRefusesWrongKindVersionAndTruncation) {
+  const casefile::Case c = freeWakeCase();
+  const auto dir = scratch("bad");
+  Lockstep run(c);
+  for (int n = 0; n < 14; ++n) run.step(n);
+  run.aero->checkpoint(dir);
+  const std::filesystem::path file = dir / "aero.vlm-state";
+  const std::vector<char> good = readBytes(file);
+  ASSERT_GT(good.size(), 1000u);
+
+  std::string e = restoreError(*run.aero, dir / "missing");
+  EXPECT_TRUE(contains(e, "aero: cannot read its checkpoint")) << e;
+  EXPECT_TRUE(contains(e, "aero.vlm-state")) << e;
+  // Another model's state (the strip server's kind).
+  {
+    strip::StateBlobWriter other("strip-aero-server", 1);
+    other.u64(4);
+    const auto& b = other.bytes();
+    writeBytes(file, std::vector<char>(b.begin(), b.end()));
+  }
+  e = restoreError(*run.aero, dir);
+  EXPECT_TRUE(contains(e, "aero.vlm-state: byte 8, field 'kind'")) << e;
+  // Another version of this kind.
+  {
+    strip::StateBlobWriter other("vlm-aero-server", 2);
+    const auto& b = other.bytes();
+    writeBytes(file, std::vector<char>(b.begin(), b.end()));
+  }
+  e = restoreError(*run.aero, dir);
+  EXPECT_TRUE(contains(e, "aero.vlm-state")) << e;
+  EXPECT_TRUE(contains(e, "version")) << e;
+  // Truncated in the middle of the wake: the field and byte are named.
+  writeBytes(file, std::vector<char>(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(good.size() / 2)));
+  e = restoreError(*run.aero, dir);
+  EXPECT_TRUE(contains(e, "aero.vlm-state: byte ")) << e;
+  EXPECT_TRUE(contains(e, "field 'wake")) << e;
+  // Bytes left over: a blob of another layout.
+  std::vector<char> longer = good;
+  longer.push_back('x');
+  writeBytes(file, longer);
+  e = restoreError(*run.aero, dir);
+  EXPECT_TRUE(contains(e, "aero.vlm-state")) << e;
+  // A checkpoint of a case with another station count is refused, naming the count.
+  casefile::Case other = c;
+  for (int s = 0; s < other.surfaces_size(); ++s) other.mutable_surfaces(s)->mutable_stations()->RemoveLast();
+  Lockstep fewer(other);
+  writeBytes(file, good);
+  e = restoreError(*fewer.aero, dir);
+  EXPECT_TRUE(contains(e, "aero.vlm-state")) << e;
+  EXPECT_TRUE(contains(e, "wake nodes count")) << e;
+
+  // Every refusal left the server as it was: it still continues like a twin that never tried.
+  Lockstep twin(c);
+  for (int n = 0; n < 14; ++n) twin.step(n);
+  run.step(14);
+  twin.step(14);
+  EXPECT_EQ(run.loads.sensors, twin.loads.sensors);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace swashplate::testing
