@@ -6,6 +6,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(swashplate_vlm STATIC
   biot_savart.cpp
   biot_savart_simd.cpp
+  hover_relaxation.cpp
   surface.cpp
   tree_evaluator.cpp
   uvlm_solver.cpp

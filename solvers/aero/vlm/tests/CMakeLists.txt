@@ -18,7 +18,8 @@ set(_vlm_validation
   vlm_elliptic_wing:ValidationEllipticWing
   vlm_wagner:ValidationWagner
   vlm_tree_error:ValidationTreeError
-  vlm_hover_momentum:ValidationHoverMomentum)
+  vlm_hover_momentum:ValidationHoverMomentum
+  vlm_free_wake_hover:ValidationFreeWakeHover)
 foreach(_entry IN LISTS _vlm_validation)
   string(REPLACE ":" ";" _pair "${_entry}")
   list(GET _pair 0 _name)
