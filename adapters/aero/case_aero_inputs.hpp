@@ -12,9 +12,12 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace swashplate::casefile {
 class Case;
@@ -69,6 +72,12 @@ Eigen::Quaterniond unitOrientation(const double* q, const std::string& surface, 
 // Rotor channels every rotor aero server publishes first, with the same names and meanings:
 // thrust, torque, power, ct, cq.
 std::vector<protocol::Channel> rotorPerformanceChannels();
+
+// A server's checkpoint file (a state blob, solvers/aero/strip/state_blob.hpp) written whole or
+// read whole. `owner` (the participant name) starts every message; std::runtime_error when the
+// file cannot be written or read.
+void writeStateFile(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, const std::string& owner);
+std::vector<std::uint8_t> readStateFile(const std::filesystem::path& file, const std::string& owner);
 
 // The spanwise stations a server samples for its per-section channels (first surface, the
 // station nearest each r/R), and the channel-name suffix of each.

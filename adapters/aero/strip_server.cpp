@@ -18,8 +18,6 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -170,18 +168,13 @@ class StripServer final : public runtime::Server {
     strip::writeState(out, carried_.pitt_peters);
     out.flag(carried_.pitt_peters_ready);
     out.f64(carried_.last_time);
-    const std::filesystem::path file = statePath(directory);
-    std::ofstream stream(file, std::ios::binary | std::ios::trunc);
-    stream.write(reinterpret_cast<const char*>(out.bytes().data()), static_cast<std::streamsize>(out.bytes().size()));
-    if (!stream) throw std::runtime_error(fmt::format("{}: cannot write its checkpoint {}", name_, file.string()));
+    writeStateFile(statePath(directory), out.bytes(), name_);
   }
 
   // Reads everything before changing anything: a refused file leaves the server as it was.
   void restore(const std::filesystem::path& directory) override {
     const std::filesystem::path file = statePath(directory);
-    std::ifstream stream(file, std::ios::binary);
-    if (!stream) throw std::runtime_error(fmt::format("{}: cannot read its checkpoint {}", name_, file.string()));
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+    const std::vector<std::uint8_t> bytes = readStateFile(file, name_);
     strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
     in.count("surface count", surfaces_.size());
     std::vector<strip::StripSurfaceState> sections;

@@ -19,8 +19,6 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -315,18 +313,13 @@ class VlmServer final : public runtime::Server {
     out.flag(stepped_);
     out.f64(last_time_);
     out.u64(static_cast<std::uint64_t>(static_cast<std::int64_t>(vtk_last_level_)));
-    const std::filesystem::path file = statePath(directory);
-    std::ofstream stream(file, std::ios::binary | std::ios::trunc);
-    stream.write(reinterpret_cast<const char*>(out.bytes().data()), static_cast<std::streamsize>(out.bytes().size()));
-    if (!stream) throw std::runtime_error(fmt::format("{}: cannot write its checkpoint {}", name_, file.string()));
+    writeStateFile(statePath(directory), out.bytes(), name_);
   }
 
   // Reads everything before changing anything: a refused file leaves the server as it was.
   void restore(const std::filesystem::path& directory) override {
     const std::filesystem::path file = statePath(directory);
-    std::ifstream stream(file, std::ios::binary);
-    if (!stream) throw std::runtime_error(fmt::format("{}: cannot read its checkpoint {}", name_, file.string()));
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+    const std::vector<std::uint8_t> bytes = readStateFile(file, name_);
     strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
     std::vector<std::size_t> stations, panels;
     for (std::size_t k = 0; k < solver_->surfaceCount(); ++k) {

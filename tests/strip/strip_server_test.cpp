@@ -11,6 +11,7 @@
 #include "hub/protocol/layout.hpp"
 #include "solvers/aero/strip/rotor.hpp"
 #include "tests/strip/strip_common.hpp"
+#include "tests/support/server_lockstep.hpp"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -108,34 +109,6 @@ std::size_t channel(const std::string& name) {
   throw std::runtime_error("no channel " + name);
 }
 
-// Player (participant 0) and strip server (participant 1) in lockstep, serial scheme, as the
-// runtime drives them: both initialized at construction.
-struct Lockstep {
-  explicit Lockstep(const casefile::Case& c)
-      : rotor(adapters::makeServer(c, c.participants(0))), aero(adapters::makeServer(c, c.participants(1))),
-        dt(c.time().dt()) {
-    rotor->initialize({0, 0.0, {}, {}}, kinematics);
-    aero->initialize({0, 0.0, kinematics.surfaces, {}}, loads);
-  }
-  runtime::StepContext context(int n) const { return {{1, n, 0, 0}, n * dt, dt, protocol::Scheme::Serial}; }
-  // Step n of any aero server of this case: loads(n+1) from kinematics(n+1).
-  runtime::StepOutputs advanceAero(runtime::Server& server, int n, const runtime::StepOutputs& kin) const {
-    runtime::StepOutputs out;
-    server.advance(context(n), {n + 1, (n + 1) * dt, kin.surfaces, {}}, out);
-    return out;
-  }
-  // Step n: the player's kinematics(n+1), then this aero server's loads(n+1).
-  void step(int n) {
-    rotor->advance(context(n), {n, n * dt, loads.surfaces, {}}, kinematics);
-    loads = advanceAero(*aero, n, kinematics);
-  }
-  std::unique_ptr<runtime::Server> rotor;
-  std::unique_ptr<runtime::Server> aero;
-  double dt;
-  runtime::StepOutputs kinematics;
-  runtime::StepOutputs loads;
-};
-
 // Runs player and strip server in lockstep for `steps` steps; returns the aero outputs.
 runtime::StepOutputs runInProcess(const casefile::Case& c, int steps = 0) {
   Lockstep run(c);
@@ -192,39 +165,6 @@ TEST(StripServer, InflowModelsAgreeInSteadyHover) {
 // pitch, Wagner sections and tip loss, so that the Wagner states, the inflow states and the warm
 // start of the inflow iteration all change every step. A fresh server restored from the file
 // continues exactly as the original (bit for bit), and so does the original sent back to it.
-void checkRestoreIsBitForBit(const casefile::Case& c, const char* label) {
-  const auto dir = std::filesystem::temp_directory_path() / ("swashplate_strip_ckpt_" + std::string(label));
-  std::filesystem::create_directories(dir);
-  Lockstep run(c);
-  for (int n = 0; n < 12; ++n) run.step(n);
-  run.aero->checkpoint(dir);
-  std::vector<runtime::StepOutputs> kin_after, first;
-  for (int n = 12; n < 24; ++n) {
-    run.step(n);
-    kin_after.push_back(run.kinematics);
-    first.push_back(run.loads);
-  }
-  auto fresh = adapters::makeServer(c, c.participants(1));
-  runtime::StepOutputs ignored;
-  fresh->initialize({0, 0.0, kin_after.front().surfaces, {}}, ignored);  // a different state, replaced
-  fresh->restore(dir);
-  run.aero->restore(dir);  // back to step 12
-  for (std::size_t k = 0; k < kin_after.size(); ++k) {
-    const int n = 12 + static_cast<int>(k);
-    for (runtime::Server* server : {fresh.get(), run.aero.get()}) {
-      const runtime::StepOutputs again = run.advanceAero(*server, n, kin_after[k]);
-      // Exact equality of every load and sensor value: bit for bit.
-      ASSERT_EQ(again.sensors, first[k].sensors) << label << " step " << n;
-      ASSERT_EQ(again.surfaces, first[k].surfaces) << label << " step " << n;
-    }
-  }
-  // The states carried really matter: a server that skipped the restore differs.
-  auto unrestored = adapters::makeServer(c, c.participants(1));
-  unrestored->initialize({0, 0.0, kin_after.front().surfaces, {}}, ignored);
-  EXPECT_NE(run.advanceAero(*unrestored, 12, kin_after.front()).sensors, first.front().sensors) << label;
-  std::filesystem::remove_all(dir);
-}
-
 TEST(StripServer, CheckpointRestoreIsBitForBit) {
   auto loaded = loadHover();
   loaded.value.mutable_flight()->mutable_free_stream()->set_x(40.0);  // mu = 0.27
@@ -235,11 +175,12 @@ TEST(StripServer, CheckpointRestoreIsBitForBit) {
   cfg.set_unsteady(casefile::WAGNER);
   cfg.set_tip_loss(true);
   cfg.set_inflow(casefile::UNIFORM_MOMENTUM);
-  checkRestoreIsBitForBit(loaded.value, "uniform");
+  const auto tmp = std::filesystem::temp_directory_path();
+  checkRestoreIsBitForBit(loaded.value, 12, 12, tmp / "swashplate_strip_ckpt_uniform", "uniform");
   cfg.set_inflow(casefile::DREES_LINEAR);
-  checkRestoreIsBitForBit(loaded.value, "drees");
+  checkRestoreIsBitForBit(loaded.value, 12, 12, tmp / "swashplate_strip_ckpt_drees", "drees");
   cfg.set_inflow(casefile::PITT_PETERS);
-  checkRestoreIsBitForBit(loaded.value, "pitt_peters");
+  checkRestoreIsBitForBit(loaded.value, 12, 12, tmp / "swashplate_strip_ckpt_pitt_peters", "pitt_peters");
 }
 
 TEST(StripServer, RestoreRefusesAnotherModelsCheckpoint) {

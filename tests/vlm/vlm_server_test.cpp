@@ -4,11 +4,11 @@
 // solver state (wake nodes, circulations, ages, cores, the Adams-Bashforth 2 history, the far wake
 // attached to the truncated wake, the bound circulation, the factored lattice) is live.
 #include "adapters/models.hpp"
-#include "case.pb.h"
 #include "hub/case/case_files.hpp"
 #include "hub/case/case_loader.hpp"
 #include "hub/case/case_validation.hpp"
 #include "solvers/aero/strip/state_blob.hpp"
+#include "tests/support/server_lockstep.hpp"
 
 #include <gtest/gtest.h>
 
@@ -40,31 +40,6 @@ casefile::Case freeWakeCase() {
   return loaded.value;
 }
 
-// Player (participant 0) and vlm server (participant 1) in lockstep, serial scheme.
-struct Lockstep {
-  explicit Lockstep(const casefile::Case& c)
-      : rotor(adapters::makeServer(c, c.participants(0))), aero(adapters::makeServer(c, c.participants(1))),
-        dt(c.time().dt()) {
-    rotor->initialize({0, 0.0, {}, {}}, kinematics);
-    aero->initialize({0, 0.0, kinematics.surfaces, {}}, loads);
-  }
-  runtime::StepContext context(int n) const { return {{1, n, 0, 0}, n * dt, dt, protocol::Scheme::Serial}; }
-  runtime::StepOutputs advanceAero(runtime::Server& server, int n, const runtime::StepOutputs& kin) const {
-    runtime::StepOutputs out;
-    server.advance(context(n), {n + 1, (n + 1) * dt, kin.surfaces, {}}, out);
-    return out;
-  }
-  void step(int n) {
-    rotor->advance(context(n), {n, n * dt, loads.surfaces, {}}, kinematics);
-    loads = advanceAero(*aero, n, kinematics);
-  }
-  std::unique_ptr<runtime::Server> rotor;
-  std::unique_ptr<runtime::Server> aero;
-  double dt;
-  runtime::StepOutputs kinematics;
-  runtime::StepOutputs loads;
-};
-
 std::filesystem::path scratch(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("swashplate_vlm_ckpt_" + name);
   std::filesystem::remove_all(dir);
@@ -93,37 +68,7 @@ std::string restoreError(runtime::Server& server, const std::filesystem::path& d
 // Checkpoint at step 16 (free wake for 4 steps, far wake attached), 8 more steps; a fresh server
 // restored from the file, and the original sent back to it, repeat those 8 steps bit for bit.
 TEST(VlmServer, CheckpointRestoreIsBitForBit) {
-  const casefile::Case c = freeWakeCase();
-  const auto dir = scratch("bit");
-  Lockstep run(c);
-  constexpr int kAt = 16, kAfter = 8;
-  for (int n = 0; n < kAt; ++n) run.step(n);
-  run.aero->checkpoint(dir);
-  ASSERT_TRUE(std::filesystem::exists(dir / "aero.vlm-state"));
-  std::vector<runtime::StepOutputs> kin_after, first;
-  for (int n = kAt; n < kAt + kAfter; ++n) {
-    run.step(n);
-    kin_after.push_back(run.kinematics);
-    first.push_back(run.loads);
-  }
-  auto fresh = adapters::makeServer(c, c.participants(1));
-  runtime::StepOutputs ignored;
-  fresh->initialize({0, 0.0, kin_after.front().surfaces, {}}, ignored);  // a different state, replaced
-  fresh->restore(dir);
-  run.aero->restore(dir);
-  for (std::size_t k = 0; k < kin_after.size(); ++k) {
-    const int n = kAt + static_cast<int>(k);
-    for (runtime::Server* server : {fresh.get(), run.aero.get()}) {
-      const runtime::StepOutputs again = run.advanceAero(*server, n, kin_after[k]);
-      ASSERT_EQ(again.sensors, first[k].sensors) << "step " << n;  // exact: bit for bit
-      ASSERT_EQ(again.surfaces, first[k].surfaces) << "step " << n;
-    }
-  }
-  // The state carried matters: a server that skipped the restore differs.
-  auto unrestored = adapters::makeServer(c, c.participants(1));
-  unrestored->initialize({0, 0.0, kin_after.front().surfaces, {}}, ignored);
-  EXPECT_NE(run.advanceAero(*unrestored, kAt, kin_after.front()).sensors, first.front().sensors);
-  std::filesystem::remove_all(dir);
+  checkRestoreIsBitForBit(freeWakeCase(), 16, 8, scratch("bit"), "vlm free wake");
 }
 
 TEST(VlmServer, RestoreRefusesWrongKindVersionAndTruncation) {
