@@ -7,6 +7,7 @@
 #include "solvers/aero/strip/airfoil_table.hpp"
 #include "solvers/aero/strip/rotor.hpp"
 #include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/aero/vlm/hover_relaxation.hpp"
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 #include "solvers/aero/vlm/uvlm_solver.hpp"
 #include "solvers/aero/vlm/vtk_output.hpp"
@@ -188,6 +189,17 @@ class VlmServer final : public runtime::Server {
            "vlm_aero.max_wake_rows or max_wake_age");
     if (cfg.prescribed_start() && cfg.wake() == casefile::VLM_PRESCRIBED_WAKE)
       fail("vlm_aero.prescribed_start applies to VLM_FREE_WAKE only (the wake is prescribed throughout)");
+    if (cfg.relaxed_start()) {
+      if (cfg.wake() == casefile::VLM_PRESCRIBED_WAKE || cfg.prescribed_start())
+        fail("vlm_aero.relaxed_start applies to VLM_FREE_WAKE without prescribed_start");
+      if (cfg.max_wake_rows() < 2)
+        fail(fmt::format("vlm_aero.relaxed_start needs vlm_aero.max_wake_rows >= 2 (the relaxed wake's rows), found {}",
+                         cfg.max_wake_rows()));
+      if (!(c.time().dt() > 0.0))
+        fail(fmt::format("vlm_aero.relaxed_start needs time.dt > 0 s (the rows' spacing), found {}", c.time().dt()));
+    } else if (cfg.relaxed_start_iterations() != 0) {
+      fail("vlm_aero.relaxed_start_iterations applies to relaxed_start only: set vlm_aero.relaxed_start: true");
+    }
     if (cfg.tree() && !(cfg.tree_theta() >= 0.0 && cfg.tree_theta() < 1.0))
       fail(fmt::format("vlm_aero.tree_theta must be in [0, 1) (0: default 0.3), found {}", cfg.tree_theta()));
 
@@ -229,6 +241,23 @@ class VlmServer final : public runtime::Server {
                         "vlm_aero");
     } catch (const std::invalid_argument& e) {
       fail(e.what());
+    }
+    if (cfg.relaxed_start()) {
+      relaxation_ = std::make_unique<vlm::HoverRelaxationOptions>();
+      relaxation_->axis = disk_.axis;
+      relaxation_->centre = disk_.center;
+      relaxation_->rotation_rate = disk_.omega;
+      relaxation_->step_azimuth = disk_.omega * c.time().dt();
+      relaxation_->rows = static_cast<int>(cfg.max_wake_rows()) + 1;
+      relaxation_->relaxation = 0.2;
+      relaxation_->tolerance = 2e-3;
+      relaxation_->max_iterations =
+          cfg.relaxed_start_iterations() > 0 ? static_cast<int>(cfg.relaxed_start_iterations()) : 150;
+      relaxation_->start_inflow = options.prescribed_inflow;
+      relaxation_->free_stream = free_stream_;
+      if (!(relaxation_->step_azimuth > 0.0 && relaxation_->step_azimuth < 1.0))
+        fail(fmt::format("vlm_aero.relaxed_start: rotor_speed * time.dt = {} rad between wake rows, expected in (0, 1)",
+                         relaxation_->step_azimuth));
     }
     if (cfg.far_wake_revolutions() > 0.0) {
       options.far_wake.enabled = true;
@@ -418,6 +447,17 @@ class VlmServer final : public runtime::Server {
     // the loads of the same kinematics instead.
     if (!stepped_ || dt > 0.0) {
       solver_->step(kinematics, free_stream_ + gust_.at(in.time), dt);
+      if (!stepped_ && relaxation_) {
+        // The first evaluation: replace the start-up wake by the relaxed periodic free wake.
+        relaxation_->free_stream = free_stream_ + gust_.at(in.time);
+        const vlm::HoverRelaxationResult r = vlm::relaxHoverWake(*solver_, kinematics, *relaxation_);
+        if (r.converged)
+          spdlog::info("{}: relaxed start converged in {} iterations (node change {:.2g} R)", name_, r.iterations,
+                       r.change.back());
+        else
+          spdlog::warn("{}: relaxed start NOT converged after {} iterations (node change {:.2g} R, wanted {:.2g})",
+                       name_, r.iterations, r.change.back(), relaxation_->tolerance);
+      }
       stepped_ = true;
       if (tree_ && tree_->options().check_samples > 0) {
         const vlm::TreeErrorCheck& e = tree_->lastCheck();
@@ -469,6 +509,7 @@ class VlmServer final : public runtime::Server {
   std::vector<Surface> surfaces_;
   std::unique_ptr<vlm::TreeEvaluator> tree_;  // declared before solver_: it must outlive the solver
   std::unique_ptr<vlm::UvlmSolver> solver_;
+  std::unique_ptr<vlm::HoverRelaxationOptions> relaxation_;  // relaxed_start only
   std::vector<std::size_t> samples_;
   bool stepped_ = false;
   uint32_t vtk_interval_ = 0;  // time levels between VTK files; 0: none

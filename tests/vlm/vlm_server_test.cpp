@@ -12,11 +12,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -129,6 +133,68 @@ TEST(VlmServer, RestoreRefusesWrongKindVersionAndTruncation) {
   twin.step(14);
   EXPECT_EQ(run.loads.sensors, twin.loads.sensors);
   std::filesystem::remove_all(dir);
+}
+
+// relaxed_start: the server replaces its start-up wake by the relaxed periodic free wake
+// (hover_relaxation.hpp) at its first evaluation and time-marches from there, so CT is that of the
+// periodic wake from the first step on (an impulsive start begins at CT ~ 0 and overshoots).
+casefile::Case relaxedCase() {
+  casefile::Case c = freeWakeCase();
+  casefile::VlmAero& cfg = *c.mutable_participants(1)->mutable_vlm_aero();
+  cfg.set_prescribed_start(false);
+  cfg.set_relaxed_start(true);
+  cfg.set_max_wake_rows(36);  // one revolution of 10-degree rows
+  cfg.set_far_wake_revolutions(20.0);
+  cfg.set_wake_core_fraction(1.0);
+  cfg.set_core_growth_delta(1000.0);
+  return c;
+}
+
+std::size_t ctChannel() {
+  const auto channels = adapters::makeServer(relaxedCase(), relaxedCase().participants(1))->sensorChannels();
+  for (std::size_t i = 0; i < channels.size(); ++i)
+    if (channels[i].name == "ct") return i;
+  throw std::runtime_error("no ct channel");
+}
+
+TEST(VlmServerRelaxed, RelaxedStartIsPeriodicFromTheFirstStep) {
+  const std::size_t ct = ctChannel();
+  Lockstep run(relaxedCase());
+  const double ct0 = run.loads.sensors[ct];
+  double worst = 0.0;
+  for (int n = 0; n < 18; ++n) {
+    run.step(n);
+    worst = std::max(worst, std::abs(run.loads.sensors[ct] / ct0 - 1.0));
+  }
+  std::printf("relaxed start: CT %.5e at the first step, largest change over half a revolution %.2e\n", ct0, worst);
+  EXPECT_GT(ct0, 2.5e-3);
+  EXPECT_LT(ct0, 4.5e-3);
+  // TOLERANCE 5%: measured 3.7% with this one revolution of free wake (kept short for time); with
+  // two revolutions (vlm_free_wake_hover, in process) CT stays within 0.2% over a revolution.
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(VlmServerRelaxed, RelaxedStartOptionsAreChecked) {
+  const auto error = [](const casefile::Case& c) -> std::string {
+    try {
+      Lockstep run(c);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  casefile::Case c = relaxedCase();
+  c.mutable_participants(1)->mutable_vlm_aero()->set_prescribed_start(true);
+  EXPECT_TRUE(contains(error(c), "vlm_aero.relaxed_start applies to VLM_FREE_WAKE without prescribed_start"))
+      << error(c);
+  c = relaxedCase();
+  c.mutable_participants(1)->mutable_vlm_aero()->set_max_wake_rows(0);
+  c.mutable_participants(1)->mutable_vlm_aero()->set_far_wake_revolutions(0.0);
+  EXPECT_TRUE(contains(error(c), "vlm_aero.relaxed_start needs vlm_aero.max_wake_rows >= 2")) << error(c);
+  c = relaxedCase();
+  c.mutable_participants(1)->mutable_vlm_aero()->set_relaxed_start(false);
+  c.mutable_participants(1)->mutable_vlm_aero()->set_relaxed_start_iterations(10);
+  EXPECT_TRUE(contains(error(c), "relaxed_start_iterations applies to relaxed_start only")) << error(c);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "solvers/aero/vlm/hover_relaxation.hpp"
@@ -196,6 +197,31 @@ std::pair<double, double> tipVortex(const UvlmSolver& solver, int row) {
   return {r / n, z / n};
 }
 
+// The free wake of vlm_free_wake_hover: two revolutions of 10-degree rows, cores of one element
+// with Squire growth delta = 1000, 20 revolutions of helical far wake (reasons in the test).
+SolverOptions relaxedHoverOptions() {
+  SolverOptions o;
+  o.threads = 1;
+  o.wake_core_fraction = 1.0;
+  o.core_growth_delta = 1000.0;
+  o.max_wake_rows = 72;
+  o.far_wake.enabled = true;
+  o.far_wake.rotation_rate = HoverRotor::kOmega;
+  return o;
+}
+
+HoverRelaxationOptions hoverRelaxation() {
+  HoverRelaxationOptions h;
+  h.rotation_rate = HoverRotor::kOmega;
+  h.step_azimuth = 10.0 * kPi / 180.0;
+  h.rows = 73;
+  h.relaxation = 0.2;
+  h.tolerance = 2e-3;
+  h.max_iterations = 150;
+  h.start_inflow = Eigen::Vector3d(0.0, 0.0, -closedFormInflow());
+  return h;
+}
+
 TEST(ValidationFreeWakeHover, RelaxedFreeWakeMatchesMomentumTheoryAndLandgrebe) {
   // Issue 5, hover, with a FREE wake: the periodic free wake of the four-blade rotor found by
   // relaxation in the blade frame (hover_relaxation.hpp: every node where the Biot-Savart velocity
@@ -207,22 +233,8 @@ TEST(ValidationFreeWakeHover, RelaxedFreeWakeMatchesMomentumTheoryAndLandgrebe) 
   // and Squire growth delta = 1000 (Bhagwat & Leishman's delta is 1 + a1 Gamma/nu, of order 10-100 at
   // these Reynolds numbers; larger in practice for coarse free-wake discretizations).
   const HoverRotor rotor;
-  SolverOptions o;
-  o.threads = 1;
-  o.wake_core_fraction = 1.0;
-  o.core_growth_delta = 1000.0;
-  o.max_wake_rows = 72;
-  o.far_wake.enabled = true;
-  o.far_wake.rotation_rate = HoverRotor::kOmega;
-  UvlmSolver solver(rotor.surfaces(), o);
-  HoverRelaxationOptions h;
-  h.rotation_rate = HoverRotor::kOmega;
-  h.step_azimuth = 10.0 * kPi / 180.0;
-  h.rows = 73;
-  h.relaxation = 0.2;
-  h.tolerance = 2e-3;
-  h.max_iterations = 150;
-  h.start_inflow = Eigen::Vector3d(0.0, 0.0, -closedFormInflow());
+  UvlmSolver solver(rotor.surfaces(), relaxedHoverOptions());
+  const HoverRelaxationOptions h = hoverRelaxation();
   const HoverRelaxationResult result = relaxHoverWake(solver, rotor.kinematics(0.0), h);
   const double area = kPi * HoverRotor::kRadius * HoverRotor::kRadius;
   const double t = HoverRotor::thrust(solver);
@@ -278,9 +290,85 @@ TEST(ValidationFreeWakeHover, RelaxedFreeWakeMatchesMomentumTheoryAndLandgrebe) 
   // TOLERANCE 30% (the brief: 20-30%); measured 0.77: the free wake descends at about the
   // momentum inflow (far-wake drift 6.15 m/s vs v = 6.20 m/s), Landgrebe's tip vortex at 1.3 v.
   EXPECT_NEAR(k2 / lg.k2(), 1.0, 0.30);
+
+  // The relaxed wake is the periodic solution of the same free-wake equations, so the
+  // time-marching free wake (Adams-Bashforth 2, 10 deg steps, from the node velocities the
+  // relaxation leaves) started from it must stay there: over half a revolution (two blade
+  // passages) CT within 1% and the tip vortex within 0.01 R of the relaxed one. (After a prescribed
+  // start the same wake disorders: README, "Free-wake hover"; from the relaxed wake a slowly growing
+  // disturbance appears in the second and third revolutions, the weak instability of hover wakes.)
+  std::vector<std::pair<double, double>> tip0;
+  for (int row = 9; row <= 54; row += 9) tip0.push_back(tipVortex(solver, row));
+  const double dt = h.step_azimuth / HoverRotor::kOmega;
+  double worst_ct = 0.0;
+  for (int n = 1; n <= 18; ++n) {
+    solver.step(rotor.kinematics(n * h.step_azimuth), Eigen::Vector3d::Zero(), dt);
+    worst_ct = std::max(worst_ct, std::abs(HoverRotor::thrust(solver) / t - 1.0));
+  }
+  double worst_tip = 0.0;
+  for (int row = 9, k = 0; row <= 54; row += 9, ++k) {
+    const auto [r, z] = tipVortex(solver, row);
+    worst_tip = std::max({worst_tip, std::abs(r - tip0[static_cast<std::size_t>(k)].first),
+                          std::abs(z - tip0[static_cast<std::size_t>(k)].second)});
+  }
+  std::printf("time-marched half a revolution from the relaxed free wake: thrust within %.2e of the relaxed one, "
+              "tip vortex (90-540 deg) within %.4f R\n",
+              worst_ct, worst_tip);
+  EXPECT_LT(worst_ct, 0.01);   // TOLERANCE 1%
+  EXPECT_LT(worst_tip, 0.01);  // TOLERANCE 0.01 R
 }
 
 // ----------------------------------------------------------------------------- unit tests
+TEST(HoverRelaxation, RejectsBadOptionsAndUnequalBlades) {
+  const HoverRotor rotor;
+  SolverOptions o;
+  o.threads = 1;
+  UvlmSolver solver(rotor.surfaces(), o);
+  HoverRelaxationOptions h;
+  h.rotation_rate = HoverRotor::kOmega;
+  h.step_azimuth = 0.1;
+  h.rows = 4;
+  h.max_iterations = 2;
+  EXPECT_NO_THROW(relaxHoverWake(solver, rotor.kinematics(0.0), h));
+  for (auto bad : {+[](HoverRelaxationOptions& x) { x.rotation_rate = 0.0; },
+                   +[](HoverRelaxationOptions& x) { x.step_azimuth = 0.0; },
+                   +[](HoverRelaxationOptions& x) { x.rows = 1; },
+                   +[](HoverRelaxationOptions& x) { x.relaxation = 1.5; },
+                   +[](HoverRelaxationOptions& x) { x.axis = Eigen::Vector3d::Zero(); }}) {
+    HoverRelaxationOptions b = h;
+    bad(b);
+    EXPECT_THROW(relaxHoverWake(solver, rotor.kinematics(0.0), b), std::invalid_argument);
+  }
+  std::vector<SurfaceDefinition> unequal = rotor.surfaces();
+  unequal[1].stations.pop_back();
+  UvlmSolver other(unequal, o);
+  std::vector<std::vector<StationKinematics>> k = rotor.kinematics(0.0);
+  k[1].pop_back();
+  EXPECT_THROW(relaxHoverWake(other, k, h), std::invalid_argument);
+}
+
+TEST(HoverRelaxation, SolveFrozenWakeLeavesTheWakeAndNeedsOne) {
+  const HoverRotor rotor;
+  SolverOptions o;
+  o.threads = 1;
+  o.convection = WakeConvection::kPrescribed;
+  o.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, -6.0);
+  UvlmSolver solver(rotor.surfaces(), o);
+  EXPECT_THROW(solver.solveFrozenWake(rotor.kinematics(0.0), Eigen::Vector3d::Zero()), std::invalid_argument);
+  const double dpsi = 10.0 * kPi / 180.0;
+  for (int n = 0; n <= 4; ++n) solver.step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dpsi / HoverRotor::kOmega);
+  const SolverState before = solver.saveState();
+  const double thrust = HoverRotor::thrust(solver);
+  solver.solveFrozenWake(rotor.kinematics(4 * dpsi), Eigen::Vector3d::Zero());
+  const SolverState after = solver.saveState();
+  EXPECT_EQ(after.wakes[0].nodes, before.wakes[0].nodes);
+  EXPECT_EQ(after.steps, before.steps);
+  // The same wake and lattice give the same circulation; only the dGamma/dt load is left out.
+  for (std::size_t i = 0; i < before.bound_gamma[0].size(); ++i) {
+    EXPECT_NEAR(after.bound_gamma[0][i], before.bound_gamma[0][i], 1e-12 * std::abs(before.bound_gamma[0][i]));
+  }
+  EXPECT_NE(HoverRotor::thrust(solver), thrust);
+}
 TEST(FarWake, AttachesOnceTheWakeHasItsFullLengthAndAddsInducedVelocity) {
   const HoverRotor rotor;
   SolverOptions o;
