@@ -347,13 +347,18 @@ TEST(HoverRelaxation, RejectsBadOptionsAndUnequalBlades) {
   EXPECT_THROW(relaxHoverWake(other, k, h), std::invalid_argument);
 }
 
-TEST(HoverRelaxation, SolveFrozenWakeLeavesTheWakeAndNeedsOne) {
-  const HoverRotor rotor;
+// One thread, a wake prescribed to descend at 6 m/s.
+SolverOptions prescribedDescent() {
   SolverOptions o;
   o.threads = 1;
   o.convection = WakeConvection::kPrescribed;
   o.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, -6.0);
-  UvlmSolver solver(rotor.surfaces(), o);
+  return o;
+}
+
+TEST(HoverRelaxation, SolveFrozenWakeLeavesTheWakeAndNeedsOne) {
+  const HoverRotor rotor;
+  UvlmSolver solver(rotor.surfaces(), prescribedDescent());
   EXPECT_THROW(solver.solveFrozenWake(rotor.kinematics(0.0), Eigen::Vector3d::Zero()), std::invalid_argument);
   const double dpsi = 10.0 * kPi / 180.0;
   for (int n = 0; n <= 4; ++n) solver.step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dpsi / HoverRotor::kOmega);
@@ -369,12 +374,10 @@ TEST(HoverRelaxation, SolveFrozenWakeLeavesTheWakeAndNeedsOne) {
   }
   EXPECT_NE(HoverRotor::thrust(solver), thrust);
 }
+
 TEST(FarWake, AttachesOnceTheWakeHasItsFullLengthAndAddsInducedVelocity) {
   const HoverRotor rotor;
-  SolverOptions o;
-  o.threads = 1;
-  o.convection = WakeConvection::kPrescribed;
-  o.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, -6.0);
+  SolverOptions o = prescribedDescent();
   o.max_wake_rows = 9;
   SolverOptions with = o;
   with.far_wake.enabled = true;
