@@ -26,7 +26,9 @@ add_library(swashplate_structure STATIC
   fan_plot.cpp
   floquet.cpp
   inertia.cpp
-  dynamic_solver.cpp)
+  dynamic_solver.cpp
+  distributed_load.cpp
+  checkpoint_state.cpp)
 target_include_directories(swashplate_structure PUBLIC ${SWASHPLATE_SOURCE_DIR})
 # SuiteSparse headers stay private: only sparse_solver.cpp includes them.
 target_include_directories(swashplate_structure SYSTEM PRIVATE ${SWASHPLATE_SUITESPARSE_PARENT_DIR})

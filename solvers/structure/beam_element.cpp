@@ -641,6 +641,26 @@ double BeamElement<N>::inertialForcesWith(const States& /*s*/, const ElementKine
   return kinetic;
 }
 
+template <int N>
+void BeamElement<N>::loadPoints(const States& s, bool variations, std::array<LoadPoint, N>& out) const {
+  ElementKinematics ek;
+  elementKinematics(s, ek, variations);
+  PointKinematics pk;
+  for (int p = 0; p < N; ++p) {
+    const GaussPoint& gp = massPoints_[static_cast<std::size_t>(p)];
+    LoadPoint& lp = out[static_cast<std::size_t>(p)];
+    lp.weight = gp.weight;
+    lp.shape = gp.shape;
+    if (!variations) {
+      lp.rotation = pointRotation(ek, gp);
+      continue;
+    }
+    pointKinematics(s, ek, gp, true, pk);
+    lp.rotation = pk.rotation;
+    lp.variation = pk.g;
+  }
+}
+
 template class BeamElement<2>;
 template class BeamElement<3>;
 

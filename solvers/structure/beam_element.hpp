@@ -128,6 +128,18 @@ class BeamElement {
   // Adds its load stiffness to k (r = f_int - f_ext convention) and returns f_ext in f.
   void centrifugalLoad(const States& s, const Vec3& omega, VecE& f, MatE& k) const;
 
+  // The mass (full Gauss) points as load points, for applied distributed loads
+  // (distributed_load.hpp): weight (Gauss weight times ds/dxi of the reference), shape functions,
+  // the objectively interpolated rotation R(s) at state s and, with `variations`, its exact variation
+  // maps dtheta(s) = sum_j variation[j] dtheta_j (spatial), as the internal forces use them.
+  struct LoadPoint {
+    double weight = 0.0;
+    std::array<double, N> shape{};
+    Mat3 rotation = Mat3::Identity();
+    std::array<Mat3, N> variation{};
+  };
+  void loadPoints(const States& s, bool variations, std::array<LoadPoint, N>& out) const;
+
  private:
   struct GaussPoint {
     double weight = 0.0;    // Gauss weight times reference Jacobian ds/dxi

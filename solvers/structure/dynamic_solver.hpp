@@ -147,6 +147,21 @@ class DynamicSolver {
   EnergyReport energy() const;
   DynamicScheme scheme() const { return options_.scheme; }
 
+  // Checkpoint/restore (checkpoint_state.cpp): what the integrator carries from one step to the
+  // next besides the model's CarriedState: the generalized-alpha pseudo-accelerations a_n and the
+  // residual round-off floor of the last iteration matrix. The kept factorization is NOT saved
+  // (KLU's numeric object): the rule is that checkpointing and restoring both call
+  // discardFactorization(), so the saved and the restored run refactor from scratch at their next
+  // iteration and continue bit for bit (a checkpoint costs the running solver one fresh factorization).
+  struct CarriedState {
+    std::vector<Vec6> pseudoAcceleration;
+    double roundOffFloor = 0.0;
+  };
+  CarriedState carriedState() const;
+  // Throws std::invalid_argument when the node count differs; discards the factorization.
+  void restoreCarriedState(const CarriedState& carried);
+  void discardFactorization();
+
  private:
   struct Attempt {
     bool converged = false;

@@ -173,6 +173,12 @@ void SparseLuSolver::analyze(const CscMatrix& a) {
   ++stats_.analyses;
 }
 
+void SparseLuSolver::discardFactorization() {
+  impl_->numeric.reset();
+  impl_->umfNumeric.reset();
+  backend_ = LuBackend::None;
+}
+
 void SparseLuSolver::factor(const CscMatrix& a) {
   Impl& im = *impl_;
   if (!im.symbolic) throw SparseSolverError("SparseLuSolver::factor called before analyze");

@@ -111,6 +111,10 @@ class SparseLuSolver {
   // Numeric factorization of a matrix with the analyzed pattern. Throws SingularMatrixError,
   // IllConditionedMatrixError or SparseSolverError.
   void factor(const CscMatrix& a);
+  // Forgets the numeric factorization (and its pivot sequence): the next factor() is a fresh
+  // klu_factor, as after analyze(). Checkpoint/restore uses it so that a restored solver and the
+  // one it was saved from refactor identically (sparse_solver.cpp).
+  void discardFactorization();
   // In-place solve A x = b with the last successful factorization.
   void solve(Eigen::Ref<Eigen::VectorXd> rhsInSolutionOut);
 

@@ -403,6 +403,7 @@ void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, 
       scatterMatrix<1>(k, &nodeSlots_[36 * static_cast<std::size_t>(load.node)], *jacobian);
     }
   }
+  addDistributedLoads(loadFactor, residual, jacobian, forceNorm);
 }
 
 void StructuralModel::assembleSystem(const AssemblyOptions& opt, Eigen::VectorXd& residual,

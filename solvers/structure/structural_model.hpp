@@ -12,6 +12,7 @@
 // Performance design: the sparsity pattern and the element -> CSC slot map are computed once
 // (finalize()); assemble() only writes values, with fixed-size element blocks, no allocation.
 #include "solvers/structure/beam_element.hpp"
+#include "solvers/structure/distributed_load.hpp"
 #include "solvers/structure/inertia.hpp"
 #include "solvers/structure/joint.hpp"
 #include "solvers/structure/joint_library.hpp"
@@ -83,6 +84,12 @@ class StructuralModel {
   void setGravity(const Vec3& g) { gravity_ = g; }
   void addPointLoad(const PointLoad& load);
   void clearLoads() { loads_.clear(); }
+  // Distributed loads on beams (distributed_load.hpp), scaled by the load factor like point loads;
+  // allowed before or after finalize(); not removed by clearLoads(). Throws naming the beam or the
+  // non-finite field. Returns the load's id.
+  int addDistributedLoad(const DistributedLoad& load);
+  void clearDistributedLoads() { distributedLoads_.clear(); }
+  const std::vector<DistributedLoad>& distributedLoads() const { return distributedLoads_; }
   // Steady rotation of the frame the model is written in (centrifugal loads of the beams'
   // translational mass, scaled by the load factor like every other load). Zero by default.
   void setFrameAngularVelocity(const Vec3& omega) { omega_ = omega; }
@@ -125,6 +132,23 @@ class StructuralModel {
   double constraintScale() const { return constraintScale_; }
   // Clamped (eliminated) node, fixed or with a prescribed rotation.
   bool isPrescribed(int node) const { return dof(node, 0) < 0; }
+
+  // Everything a time step carries besides the topology and the applied loads, for checkpoints
+  // (checkpoint_state.cpp): nodal states, velocities, accelerations, multipliers, time, constraint
+  // scale, the unwrapped joint angles and coordinates, the joint-spring forces. Restoring checks
+  // the sizes (std::invalid_argument naming the field) and sets the time first, then the states.
+  struct CarriedState {
+    std::vector<NodeState> state;
+    std::vector<Vec6> velocity;
+    std::vector<Vec6> acceleration;
+    Eigen::VectorXd multipliers;
+    double time = 0.0;
+    double constraintScale = 1.0;
+    std::vector<double> jointUnwrapped;      // per joint: angle, then its 3 library coordinates
+    std::vector<double> jointSpringForces;   // per joint spring (JointSpringDamper::force)
+  };
+  CarriedState carriedState() const;
+  void restoreCarriedState(const CarriedState& carried);
 
   // General assembly (see AssemblyOptions); jacobian may be null for a residual-only pass.
   void assembleSystem(const AssemblyOptions& options, Eigen::VectorXd& residual, CscMatrix* jacobian,
@@ -194,6 +218,13 @@ class StructuralModel {
                Eigen::VectorXd& residual) const;
   void addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian,
                    double* forceNorm = nullptr) const;
+  // Distributed loads (distributed_load.cpp): residual -= f_ext, jacobian += follower load stiffness.
+  void addDistributedLoads(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian, double* forceNorm) const;
+  template <int N>
+  void distributedLoadTerms(const BeamElement<N>& beam, const DistributedLoad& load, double factor,
+                            Eigen::VectorXd& residual, CscMatrix* jacobian, const int* slots, double* forceNorm) const;
+  // Work of the distributed loads (load factor 1) at configuration `at` over the nodal increments.
+  double distributedLoadWork(const std::vector<NodeState>& at, const std::vector<Vec6>& increment) const;
   struct JointData {
     JointSpec spec;
     int equations = 0;
@@ -236,6 +267,7 @@ class StructuralModel {
   std::vector<Beam3> beams3_;
   std::vector<bool> clamped_;
   std::vector<PointLoad> loads_;
+  std::vector<DistributedLoad> distributedLoads_;
   Vec3 omega_ = Vec3::Zero();
   std::vector<RigidBody> bodies_;
   std::vector<JointData> joints_;

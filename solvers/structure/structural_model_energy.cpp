@@ -167,6 +167,7 @@ double StructuralModel::assembleDiscreteStep(const DiscreteStep& step, Eigen::Ve
     const Vec3 m = load.follower ? Vec3(r * load.moment) : load.moment;
     loadWork += f.dot(stepIncrement_[node].head<3>()) + m.dot(stepIncrement_[node].tail<3>());
   }
+  loadWork += distributedLoadWork(stepMid_, stepIncrement_);
 
   // Joints: reactions through the discrete gradient of every equation at t_n+1, so that
   // lambda . G_d dq = lambda . (Phi(q_n+1) - Phi(q_n)) (zero on the manifold); rows s Phi(q_n+1).

@@ -9,7 +9,8 @@ add_executable(structure_tests
   joint_library_test.cpp
   dynamics_test.cpp
   analyses_test.cpp
-  energy_scheme_test.cpp)
+  energy_scheme_test.cpp
+  distributed_load_test.cpp)
 target_link_libraries(structure_tests PRIVATE swashplate_structure GTest::gtest_main swashplate_warnings)
 
 include(GoogleTest)
@@ -32,9 +33,15 @@ add_test(NAME structure_damped_modes COMMAND structure_tests --gtest_filter=Vali
 add_test(NAME structure_fan_plot COMMAND structure_tests --gtest_filter=ValidationFanPlot.*)
 add_test(NAME structure_floquet COMMAND structure_tests --gtest_filter=ValidationFloquet.*)
 add_test(NAME structure_flying_spaghetti COMMAND structure_tests --gtest_filter=ValidationFlyingSpaghetti.*)
+add_test(NAME structure_distributed_uniform COMMAND structure_tests --gtest_filter=ValidationDistributedUniform.*)
+add_test(NAME structure_distributed_triangular COMMAND structure_tests --gtest_filter=ValidationDistributedTriangular.*)
+add_test(NAME structure_distributed_ring COMMAND structure_tests --gtest_filter=ValidationDistributedRing.*)
+add_test(NAME structure_distributed_moment COMMAND structure_tests --gtest_filter=ValidationDistributedMoment.*)
+add_test(NAME structure_distributed_follower COMMAND structure_tests --gtest_filter=ValidationDistributedFollower.*)
 set_tests_properties(structure_rollup structure_cantilever_tip structure_cantilever_modes
                      structure_rotating_cantilever structure_dynamic_period structure_dynamic_energy
                      structure_joint_drift structure_flap_hinge structure_buckling structure_four_bar
                      structure_backlash_stop structure_gyroscopic_modes structure_hinged_modes
                      structure_damped_modes structure_fan_plot structure_floquet
-                     structure_flying_spaghetti PROPERTIES LABELS validation TIMEOUT 60)
+                     structure_flying_spaghetti structure_distributed_uniform structure_distributed_triangular
+                     structure_distributed_ring structure_distributed_moment structure_distributed_follower PROPERTIES LABELS validation TIMEOUT 60)
