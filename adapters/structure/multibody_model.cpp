@@ -429,6 +429,12 @@ class Checker {
 
   void loads() {
     for (int i = 0; i < c_.loads_size(); ++i) ref(nodes_, idx("loads", i) + ".node", "node", c_.loads(i).node());
+    for (int i = 0; i < c_.distributed_loads_size(); ++i) {
+      const cf::MbDistributedLoad& d = c_.distributed_loads(i);
+      const std::string at = idx("distributed_loads", i);
+      if (d.beams_size() == 0) problem(at + ".beams", "expected at least one beam name, found none");
+      for (int k = 0; k < d.beams_size(); ++k) ref(beams_, idx(at + ".beams", k), "beam", d.beams(k));
+    }
   }
 
   void torques() {
@@ -798,6 +804,16 @@ MultibodyModel buildMultibody(const cf::Multibody& c, bool lock_joints) {
     out.joint_forces.push_back({element, e.actuator(), e.scale() == 0.0 ? 1.0 : e.scale(), e.offset()});
   }
   for (const auto& l : c.loads()) out.loads.push_back({out.nodes.at(l.node()), vec(l.force()), vec(l.moment()), l.follower()});
+  for (const auto& d : c.distributed_loads()) {
+    const Vec3 f0 = vec(d.force_start());
+    const Vec3 m0 = vec(d.moment_start());
+    const Vec3 f1 = d.has_force_end() ? vec(d.force_end()) : f0;
+    const Vec3 m1 = d.has_moment_end() ? vec(d.moment_end()) : m0;
+    for (const auto& name : d.beams()) {
+      const MultibodyBeam& b = out.beams.at(name);
+      m.addDistributedLoad({b.three_node, b.index, f0, f1, m0, m1, d.follower()});
+    }
+  }
   for (const auto& t : c.torques())
     out.torques.push_back({out.nodes.at(t.node()), vec(t.axis()).normalized(), t.actuator(),
                            t.scale() == 0.0 ? 1.0 : t.scale(), t.offset()});

@@ -4,6 +4,7 @@
 #include "adapters/structure/multibody_model.hpp"
 #include "case.pb.h"
 #include "hub/protocol/layout.hpp"
+#include "solvers/aero/strip/state_blob.hpp"
 #include "solvers/structure/dynamic_solver.hpp"
 #include "solvers/structure/static_solver.hpp"
 
@@ -11,6 +12,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -52,6 +56,27 @@ std::string unitOf(const cf::Multibody& config, const cf::MbSensor& s) {
     case K::JOINT_DRIVE_FORCE: return angle() ? "N m" : "N";
     default: return "N m";
   }
+}
+
+// Checkpoint file of one multibody participant: <directory>/<name>.multibody-state, a state blob
+// (solvers/aero/strip/state_blob.hpp: exact IEEE-754 bit patterns, errors naming byte and field) of
+// this kind and version; bump the version whenever the fields written by checkpoint() change.
+constexpr std::string_view kStateKind = "multibody-structure-server";
+constexpr std::uint32_t kStateVersion = 1;
+
+// Fixed-size Eigen vectors and matrices (and node states) as counted lists of doubles.
+template <class T>
+void writeList(strip::StateBlobWriter& out, const std::vector<T>& values) {
+  out.u64(values.size());
+  for (const T& v : values)
+    for (Eigen::Index i = 0; i < v.size(); ++i) out.f64(v.data()[i]);
+}
+template <class T>
+void readList(strip::StateBlobReader& in, std::string_view field, std::vector<T>& values, std::size_t expected) {
+  in.count(std::string(field) + " count", expected);
+  values.resize(expected);
+  for (T& v : values)
+    for (Eigen::Index i = 0; i < v.size(); ++i) v.data()[i] = in.f64(field);
 }
 
 class MultibodyServer final : public runtime::Server {
@@ -140,6 +165,85 @@ class MultibodyServer final : public runtime::Server {
     write(out);
   }
 
+  // At a step boundary: the model's carried state (nodal positions, rotations, velocities,
+  // accelerations, multipliers, time, constraint scale, unwrapped joint coordinates, joint-spring
+  // forces), the integrator's (generalized-alpha pseudo-accelerations, round-off floor) and the
+  // actuated coordinates' ramps. The kept factorization is not written: checkpoint and restore both
+  // discard it (DynamicSolver::CarriedState), so this server and a restored one continue bit for bit.
+  // The loads of a step come from its inputs and are not state.
+  void checkpoint(const std::filesystem::path& directory) override {
+    const structure::StructuralModel::CarriedState c = built_.model->carriedState();
+    const structure::DynamicSolver::CarriedState d = solver_->carriedState();
+    strip::StateBlobWriter out(kStateKind, kStateVersion);
+    out.u64(c.state.size());
+    for (const structure::NodeState& n : c.state) {
+      for (Eigen::Index i = 0; i < 3; ++i) out.f64(n.position(i));
+      for (Eigen::Index i = 0; i < 9; ++i) out.f64(n.rotation.data()[i]);
+    }
+    writeList(out, c.velocity);
+    writeList(out, c.acceleration);
+    out.u64(static_cast<std::uint64_t>(c.multipliers.size()));
+    for (Eigen::Index i = 0; i < c.multipliers.size(); ++i) out.f64(c.multipliers(i));
+    out.f64(c.time);
+    out.f64(c.constraintScale);
+    out.u64(c.jointUnwrapped.size());
+    for (const double q : c.jointUnwrapped) out.f64(q);
+    out.u64(c.jointSpringForces.size());
+    for (const double f : c.jointSpringForces) out.f64(f);
+    writeList(out, d.pseudoAcceleration);
+    out.f64(d.roundOffFloor);
+    const std::vector<const ActuatedAngle*> ramps = actuatedRamps();
+    out.u64(ramps.size());
+    for (const ActuatedAngle* r : ramps) {
+      for (const double v : {r->t0, r->dt, r->from, r->to, r->rate0}) out.f64(v);
+    }
+    const std::filesystem::path file = statePath(directory);
+    std::ofstream stream(file, std::ios::binary | std::ios::trunc);
+    stream.write(reinterpret_cast<const char*>(out.bytes().data()), static_cast<std::streamsize>(out.bytes().size()));
+    if (!stream) fail(fmt::format("cannot write its checkpoint {}", file.string()));
+    solver_->discardFactorization();
+  }
+
+  // Reads and checks everything before changing anything: a refused file leaves the server as it was.
+  void restore(const std::filesystem::path& directory) override {
+    const std::filesystem::path file = statePath(directory);
+    std::ifstream stream(file, std::ios::binary);
+    if (!stream) fail(fmt::format("cannot read its checkpoint {}", file.string()));
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+    strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
+    structure::StructuralModel::CarriedState c = built_.model->carriedState();  // sizes of this model
+    structure::DynamicSolver::CarriedState d = solver_->carriedState();
+    in.count("node count", c.state.size());
+    for (structure::NodeState& n : c.state) {
+      for (Eigen::Index i = 0; i < 3; ++i) n.position(i) = in.f64("node position");
+      for (Eigen::Index i = 0; i < 9; ++i) n.rotation.data()[i] = in.f64("node rotation");
+    }
+    readList(in, "node velocity", c.velocity, c.velocity.size());
+    readList(in, "node acceleration", c.acceleration, c.acceleration.size());
+    in.count("multiplier count", static_cast<std::uint64_t>(c.multipliers.size()));
+    for (Eigen::Index i = 0; i < c.multipliers.size(); ++i) c.multipliers(i) = in.f64("multiplier");
+    c.time = in.f64("time");
+    c.constraintScale = in.f64("constraint scale");
+    in.count("joint coordinate count", c.jointUnwrapped.size());
+    for (double& q : c.jointUnwrapped) q = in.f64("joint coordinate");
+    in.count("joint spring count", c.jointSpringForces.size());
+    for (double& f : c.jointSpringForces) f = in.f64("joint spring force");
+    readList(in, "pseudo-acceleration", d.pseudoAcceleration, d.pseudoAcceleration.size());
+    d.roundOffFloor = in.f64("round-off floor");
+    const std::vector<const ActuatedAngle*> current = actuatedRamps();
+    in.count("actuated coordinate count", current.size());
+    std::vector<ActuatedAngle> ramps(current.size());
+    for (ActuatedAngle& r : ramps) {
+      for (double* v : {&r.t0, &r.dt, &r.from, &r.to, &r.rate0}) *v = in.f64("actuated ramp");
+    }
+    in.finish();
+    built_.model->restoreCarriedState(c);
+    solver_->restoreCarriedState(d);
+    std::size_t k = 0;
+    for (auto& j : built_.joints)
+      for (auto& a : j.actuated) *a.ramp = ramps[k++];
+  }
+
  private:
   struct Input {
     std::string producer;
@@ -171,6 +275,18 @@ class MultibodyServer final : public runtime::Server {
     if (!result.converged) fail("steady-rotation equilibrium (initial_rotation.steady_equilibrium): " + result.failure);
     m.updateJointAngles();
     return m.constraintScale();
+  }
+
+  std::filesystem::path statePath(const std::filesystem::path& directory) const {
+    return directory / (name_ + ".multibody-state");
+  }
+
+  // The actuated joint coordinates' ramps, in case order (joints, then their actuated coordinates).
+  std::vector<const ActuatedAngle*> actuatedRamps() const {
+    std::vector<const ActuatedAngle*> out;
+    for (const auto& j : built_.joints)
+      for (const auto& a : j.actuated) out.push_back(a.ramp.get());
+    return out;
   }
 
   [[noreturn]] void fail(const std::string& message) const {

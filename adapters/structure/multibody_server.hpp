@@ -7,7 +7,10 @@
 //               and torques are held), substeps of t_n -> t_n+1, then
 //               kinematics(n+1) and sensors(n+1).
 // A Newton failure throws with the solver's report (the run stops FAILED and says where).
-// Not yet: checkpoint/restore (NOT_SUPPORTED); a static equilibrium under the first aero loads
+//   checkpoint/restore: <directory>/<name>.multibody-state, a versioned blob with exact bit
+//               patterns; a restored server continues bit for bit (multibody_server.cpp). The
+//               orchestrator does not send checkpoint commands yet: only the unit tests call them.
+// Not yet: a static equilibrium under the first aero loads
 // (only the steady-rotation one, without rigid bodies and gravity); rigid bodies carry no
 // sensors of their own (use their node).
 #pragma once

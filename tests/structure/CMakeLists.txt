@@ -4,7 +4,7 @@
 # rotor's rotating frequencies and the articulated rotor's swashplate kinematics; multibody_run_test.cpp runs the
 # real `swashplate` binary over loopback DDS on domains 190..199 and 113 (one per test).
 add_executable(structure_server_tests multibody_server_test.cpp multibody_run_test.cpp joint_library_server_test.cpp
-  rotor_cases_test.cpp)
+  rotor_cases_test.cpp multibody_checkpoint_test.cpp)
 target_compile_definitions(structure_server_tests PRIVATE SWASHPLATE_SOURCE_ROOT="${SWASHPLATE_SOURCE_DIR}")
 target_link_libraries(structure_server_tests PRIVATE swashplate_test_support swashplate_adapters GTest::gtest_main
   swashplate_warnings)

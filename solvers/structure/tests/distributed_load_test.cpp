@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <string>
@@ -241,46 +242,61 @@ TEST(DistributedLoad, FollowerNewtonConvergesQuadratically) {
 
 // --- validations ---
 
-// Cantilever along x, shear-flexible section (GA = 1e3 EI / L^2, so the shear term is visible but
-// small), 10 elements, uniform dead load q along y, small: tip deflection
-// q L^4/(8 EI) + q L^2/(2 GA) and tip rotation q L^3/(6 EI) (shear does not rotate the sections of
-// a statically determinate beam), 0.1%.
-void uniformCantilever(int nodesPerElement, int elements, double rotationTolerance) {
-  const double length = 2.0;
-  const double ei = 3.0;
-  const double ga = 1e3 * ei / (length * length);
-  const double q = 1e-6;
-  auto c = makeCantilever(elements, nodesPerElement, length, diagonalSection(1e4 * ei, ga, ga, ei, ei, ei));
+// The shear-flexible cantilever of the dead-load validations: along x, L = 2, EI = 3,
+// GA = 1e3 EI / L^2 (the shear term visible but small), EA = 1e4 EI, `elements` elements, each
+// carrying the linear piece of the dead load q(x) along y between its end values (small loads:
+// linear response). Returns the tip after one Newton load step.
+constexpr double kLength = 2.0;
+constexpr double kEi = 3.0;
+constexpr double kGa = 1e3 * kEi / (kLength * kLength);
+
+NodeState deadLoadTip(int nodesPerElement, int elements, const std::function<double(double)>& q) {
+  auto c = makeCantilever(elements, nodesPerElement, kLength, diagonalSection(1e4 * kEi, kGa, kGa, kEi, kEi, kEi));
   for (int e = 0; e < elements; ++e) {
-    c.model.addDistributedLoad(DistributedLoad::uniform(nodesPerElement == 3, e, Vec3(0.0, q, 0.0), Vec3::Zero(), false));
+    const Vec3 f0(0.0, q(kLength * e / elements), 0.0);
+    const Vec3 f1(0.0, q(kLength * (e + 1) / elements), 0.0);
+    c.model.addDistributedLoad({nodesPerElement == 3, e, f0, f1, Vec3::Zero(), Vec3::Zero(), false});
   }
   c.model.finalize();
   StaticSolverOptions opt;
   opt.loadSteps = 1;
   StaticSolver solver(c.model, opt);
   const StaticResult res = solver.solve();
-  ASSERT_TRUE(res.converged) << res.failure;
-  const NodeState& tip = c.model.state()[static_cast<std::size_t>(c.tip)];
-  const double w = q * std::pow(length, 4) / (8.0 * ei) + q * length * length / (2.0 * ga);
-  const double theta = q * std::pow(length, 3) / (6.0 * ei);
-  const double ew = std::abs(tip.position.y() - w) / w;
-  const double et = std::abs(logMap(tip.rotation).z() - theta) / theta;
-  std::printf("  %d x %d-node: tip deflection %.8e vs %.8e (%.2e), tip rotation %.8e vs %.8e (%.2e)\n", elements,
-              nodesPerElement, tip.position.y(), w, ew, logMap(tip.rotation).z(), theta, et);
-  EXPECT_LT(ew, 1e-3);
-  EXPECT_LT(et, rotationTolerance);
+  EXPECT_TRUE(res.converged) << res.failure;
+  return c.model.state()[static_cast<std::size_t>(c.tip)];
 }
 
+// Relative errors of the tip deflection (y) and rotation (z) against w and theta, printed.
+void expectTip(const NodeState& tip, double w, double theta, double wTolerance, double thetaTolerance,
+               const std::string& what) {
+  const double ew = std::abs(tip.position.y() - w) / w;
+  const double et = std::abs(logMap(tip.rotation).z() - theta) / theta;
+  std::printf("  %s: tip deflection %.8e vs %.8e (%.2e), tip rotation %.8e vs %.8e (%.2e)\n", what.c_str(),
+              tip.position.y(), w, ew, logMap(tip.rotation).z(), theta, et);
+  EXPECT_LT(ew, wTolerance) << what;
+  EXPECT_LT(et, thetaTolerance) << what;
+}
+
+// Uniform dead load q: tip deflection q L^4/(8 EI) + q L^2/(2 GA) and tip rotation q L^3/(6 EI)
+// (shear does not rotate the sections of a statically determinate beam), 0.1% with 10 elements.
 // The two-node element (linear, one stiffness point) has exact nodal deflections here but nodal
 // rotations in error by O(h^2) (0.5% at 10 elements, 1/(2 n^2)): 10 elements are held to 0.1% in
 // deflection and 0.6% in rotation, 30 elements to 0.1% in both.
+void uniformCantilever(int nodesPerElement, int elements, double rotationTolerance) {
+  const double q = 1e-6;
+  const NodeState tip = deadLoadTip(nodesPerElement, elements, [&](double) { return q; });
+  expectTip(tip, q * std::pow(kLength, 4) / (8.0 * kEi) + q * kLength * kLength / (2.0 * kGa),
+            q * std::pow(kLength, 3) / (6.0 * kEi), 1e-3, rotationTolerance,
+            std::to_string(elements) + " x " + std::to_string(nodesPerElement) + "-node");
+}
+
 TEST(ValidationDistributedUniform, TwoNode) {
   uniformCantilever(2, 10, 6e-3);
   uniformCantilever(2, 30, 1e-3);
 }
 TEST(ValidationDistributedUniform, ThreeNode) { uniformCantilever(3, 10, 1e-3); }
 
-// Triangular dead loads, each element carrying its own linear piece (shear-flexible section as above):
+// Triangular dead loads (a linear piece per element):
 //   q(x) = q0 (1 - x/L), q0 at the root, 0 at the tip: tip deflection q0 L^4/(30 EI) + q0 L^2/(6 GA),
 //     tip rotation q0 L^3/(24 EI);
 //   q(x) = q0 x/L, 0 at the root, q0 at the tip: 11 q0 L^4/(120 EI) + q0 L^2/(3 GA), q0 L^3/(8 EI)
@@ -291,36 +307,18 @@ TEST(ValidationDistributedUniform, ThreeNode) { uniformCantilever(3, 10, 1e-3); 
 // rotation errors are O(h^2) under a varying load (0.4% and 1% at 10 elements, q0 at the root), so
 // 30 elements, 0.1% in deflection and 0.2% in rotation (1/n^2 = 0.11%).
 void triangularCantilever(int nodesPerElement, bool rootHeavy) {
-  const double length = 2.0;
-  const double ei = 3.0;
-  const double ga = 1e3 * ei / (length * length);
   const double q0 = 1e-6;
   const int elements = nodesPerElement == 3 ? 10 : 30;
-  auto c = makeCantilever(elements, nodesPerElement, length, diagonalSection(1e4 * ei, ga, ga, ei, ei, ei));
-  const auto q = [&](double x) { return q0 * (rootHeavy ? 1.0 - x / length : x / length); };
-  for (int e = 0; e < elements; ++e) {
-    const Vec3 f0(0.0, q(length * e / elements), 0.0);
-    const Vec3 f1(0.0, q(length * (e + 1) / elements), 0.0);
-    c.model.addDistributedLoad({nodesPerElement == 3, e, f0, f1, Vec3::Zero(), Vec3::Zero(), false});
-  }
-  c.model.finalize();
-  StaticSolverOptions opt;
-  opt.loadSteps = 1;
-  StaticSolver solver(c.model, opt);
-  ASSERT_TRUE(solver.solve().converged);
-  const NodeState& tip = c.model.state()[static_cast<std::size_t>(c.tip)];
-  const double l2 = length * length;
-  const double l3 = l2 * length;
-  const double w = rootHeavy ? q0 * l2 * l2 / (30.0 * ei) + q0 * l2 / (6.0 * ga)
-                             : 11.0 * q0 * l2 * l2 / (120.0 * ei) + q0 * l2 / (3.0 * ga);
-  const double theta = rootHeavy ? q0 * l3 / (24.0 * ei) : q0 * l3 / (8.0 * ei);
-  const double ew = std::abs(tip.position.y() - w) / w;
-  const double et = std::abs(logMap(tip.rotation).z() - theta) / theta;
-  std::printf("  %d-node, %s: tip deflection %.8e vs %.8e (%.2e), tip rotation %.8e vs %.8e (%.2e)\n",
-              nodesPerElement, rootHeavy ? "q0 at the root" : "q0 at the tip", tip.position.y(), w, ew,
-              logMap(tip.rotation).z(), theta, et);
-  EXPECT_LT(ew, 1e-3);
-  EXPECT_LT(et, nodesPerElement == 3 ? 1e-3 : 2e-3);
+  const NodeState tip = deadLoadTip(nodesPerElement, elements, [&](double x) {
+    return q0 * (rootHeavy ? 1.0 - x / kLength : x / kLength);
+  });
+  const double l2 = kLength * kLength;
+  const double l3 = l2 * kLength;
+  const double w = rootHeavy ? q0 * l2 * l2 / (30.0 * kEi) + q0 * l2 / (6.0 * kGa)
+                             : 11.0 * q0 * l2 * l2 / (120.0 * kEi) + q0 * l2 / (3.0 * kGa);
+  const double theta = rootHeavy ? q0 * l3 / (24.0 * kEi) : q0 * l3 / (8.0 * kEi);
+  expectTip(tip, w, theta, 1e-3, nodesPerElement == 3 ? 1e-3 : 2e-3,
+            std::to_string(nodesPerElement) + "-node, " + (rootHeavy ? "q0 at the root" : "q0 at the tip"));
 }
 
 TEST(ValidationDistributedTriangular, TwoNode) {
