@@ -1,7 +1,8 @@
 # Multibody structure server. multibody_server_test.cpp drives the server in process (no DDS:
 # markers, load map, stations vs the prescribed rotor, model checks); joint_library_server_test.cpp
 # the joint library and force elements through the case schema; rotor_cases_test.cpp the shipped BO105-like
-# rotor's rotating frequencies and the articulated rotor's swashplate kinematics; multibody_run_test.cpp runs the
+# rotor's rotating frequencies and the articulated rotor's swashplate kinematics; multibody_checkpoint_test.cpp the
+# server's checkpoint/restore (bit for bit) and the case's distributed loads; multibody_run_test.cpp runs the
 # real `swashplate` binary over loopback DDS on domains 190..199 and 113 (one per test).
 add_executable(structure_server_tests multibody_server_test.cpp multibody_run_test.cpp joint_library_server_test.cpp
   rotor_cases_test.cpp multibody_checkpoint_test.cpp)
