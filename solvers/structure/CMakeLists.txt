@@ -28,6 +28,8 @@ add_library(swashplate_structure STATIC
   inertia.cpp
   dynamic_solver.cpp)
 target_include_directories(swashplate_structure PUBLIC ${SWASHPLATE_SOURCE_DIR})
+set_source_files_properties(rotation.cpp beam_element.cpp inertia.cpp structural_model.cpp dynamic_solver.cpp
+  PROPERTIES COMPILE_OPTIONS "-O3")
 # SuiteSparse headers stay private: only sparse_solver.cpp includes them.
 target_include_directories(swashplate_structure SYSTEM PRIVATE ${SWASHPLATE_SUITESPARSE_PARENT_DIR})
 target_link_libraries(swashplate_structure

@@ -61,7 +61,7 @@ void BeamElement<N>::setInitialStrains(GaussPoint& gp, const States& ref) const 
 template <int N>
 BeamElement<N>::BeamElement(const std::array<int, N>& nodes, const BeamSection& section,
                             const States& reference)
-    : nodes_(nodes), section_(section) {
+    : nodes_(nodes), section_(section), pointMass_(section.mass) {
   if constexpr (N == 2) {
     stiffnessPoints_[0] = makePoint(0.0, 2.0, reference);
     const double g = 1.0 / std::sqrt(3.0);
@@ -627,7 +627,11 @@ double BeamElement<N>::inertialForcesWith(const States& /*s*/, const ElementKine
       v += gp.shape[i] * vel[i];
       a += gp.shape[i] * acc[i];
     }
-    pointInertia(section_.mass, rotation, v, a, gravity, iteration != nullptr, pi);
+    if (iteration == nullptr) {
+      pointInertiaForce(pointMass_, rotation, v, a, gravity, pi.force, pi.kineticEnergy);
+    } else {
+      pointInertia(section_.mass, rotation, v, a, gravity, true, pi);
+    }
     kinetic += gp.weight * pi.kineticEnergy;
     for (int i = 0; i < N; ++i) f.template segment<6>(6 * i) += gp.weight * gp.shape[i] * pi.force;
     if (iteration == nullptr) continue;

@@ -42,6 +42,16 @@ struct BeamSection {
   Mat6 mass = Mat6::Zero();
 };
 
+// A 6x6 material mass of the rigid-body form [m I, -m skew(xi); m skew(xi), J0] (inertia.hpp)
+// unpacked once, so the inertial residual of every Gauss point and iteration does not re-read it.
+struct PointMass {
+  PointMass() = default;
+  explicit PointMass(const Mat6& materialMass);
+  double m = 0.0;
+  Vec3 mxi = Vec3::Zero();  // m xi (material)
+  Mat3 j0 = Mat3::Zero();   // J0 about the reference point (material)
+};
+
 // Diagonal section: EA, shear stiffnesses GA2 GA3 (already including shear factors), torsion GJ,
 // bending EI2 (about axis 2) EI3 (about axis 3); mass per length m and mass moments of inertia per
 // length about axes 2 and 3 (polar = i22 + i33).
@@ -172,6 +182,7 @@ class BeamElement {
 
   std::array<int, N> nodes_;
   BeamSection section_;
+  PointMass pointMass_;  // section_.mass unpacked
   double length_ = 0.0;
   std::array<GaussPoint, N - 1> stiffnessPoints_;
   std::array<GaussPoint, N> massPoints_;

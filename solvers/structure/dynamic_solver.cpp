@@ -216,6 +216,20 @@ double DynamicSolver::applyCorrection(double sign) {
   return inc;
 }
 
+Mat3 DynamicSolver::predictorFrame(const std::vector<NodeState>& q) const {
+  return options_.corotationNode >= 0 ? q[static_cast<std::size_t>(options_.corotationNode)].rotation
+                                      : Mat3::Identity();
+}
+
+namespace {
+// Both 3-vectors of a node's 6-vector turned by r.
+Vec6 turn(const Mat3& r, const Vec6& x) {
+  Vec6 y;
+  y << r * x.head<3>(), r * x.tail<3>();
+  return y;
+}
+}  // namespace
+
 DynamicSolver::Attempt DynamicSolver::attempt(double h) {
   Attempt at;
   setCoefficients(h);
@@ -230,17 +244,33 @@ DynamicSolver::Attempt DynamicSolver::attempt(double h) {
   const double c1 = alphaF_ / (1.0 - alphaM_);
   const double c2 = (1.0 - alphaF_) / (1.0 - alphaM_);
   const double c3 = alphaM_ / (1.0 - alphaM_);
+  const bool extrapolate = !energyScheme() && options_.predictor == DynamicPredictor::Extrapolated;
+  if (extrapolate && historyStep_ != h) historyCount_ = 0;
+  // Frames at t_n and t_n+1 (setTime has moved a prescribed corotationNode to t_n+1).
+  const Mat3 frame0 = predictorFrame(qSaved_);
+  const Mat3 frame1 = predictorFrame(q);
   for (const int n : freeNodes_) {
     const auto i = static_cast<std::size_t>(n);
     if (energyScheme()) {
       v[i] = vSaved_[i] + h * vdotSaved_[i];
       du_[i] = h * ((1.0 - kappa_) * vSaved_[i] + kappa_ * v[i]);
+      vdot[i] = vdotSaved_[i];
     } else {
-      const Vec6 a1 = (c1 + c2) * vdotSaved_[i] - c3 * aSaved_[i];
+      vdot[i] = vdotSaved_[i];
+      if (extrapolate) {
+        // In the frame: b_n+1 = 3 b_n - 3 b_n-1 + b_n-2 (or 2 b_n - b_n-1, or b_n).
+        Vec6 b = turn(frame0.transpose(), vdotSaved_[i]);
+        if (historyCount_ >= 2) {
+          b = 3.0 * b - 3.0 * history_[0][i] + history_[1][i];
+        } else if (historyCount_ == 1) {
+          b = 2.0 * b - history_[0][i];
+        }
+        vdot[i] = turn(frame1, b);
+      }
+      const Vec6 a1 = c1 * vdotSaved_[i] + c2 * vdot[i] - c3 * aSaved_[i];
       v[i] = vSaved_[i] + h * (1.0 - gamma_) * aSaved_[i] + h * gamma_ * a1;
       du_[i] = h * vSaved_[i] + h * h * (0.5 - beta_) * aSaved_[i] + h * h * beta_ * a1;
     }
-    vdot[i] = vdotSaved_[i];
     q[i].position = qSaved_[i].position + du_[i].head<3>();
     q[i].rotation = expMap(du_[i].tail<3>()) * qSaved_[i].rotation;
   }
@@ -333,6 +363,17 @@ DynamicSolver::Attempt DynamicSolver::attempt(double h) {
       restore();
       return at;
     }
+  }
+  if (extrapolate) {
+    // Converged: vdot_n joins the history (no allocation after the first step: swap and assign).
+    std::swap(history_[0], history_[1]);
+    history_[0].resize(q.size(), Vec6::Zero());
+    for (const int n : freeNodes_) {
+      const auto i = static_cast<std::size_t>(n);
+      history_[0][i] = turn(frame0.transpose(), vdotSaved_[i]);
+    }
+    historyCount_ = std::min(historyCount_ + 1, 2);
+    historyStep_ = h;
   }
   for (const int n : freeNodes_) {
     const auto i = static_cast<std::size_t>(n);

@@ -64,6 +64,7 @@
 #include "solvers/structure/sparse_solver.hpp"
 #include "solvers/structure/structural_model.hpp"
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,6 +72,18 @@
 namespace swashplate::structure {
 
 enum class DynamicScheme { GeneralizedAlpha, EnergyPreserving, EnergyDecaying };
+
+// Newton's starting point for a generalized-alpha step (the energy schemes always use their own:
+// v_n+1 = v_n + h vdot_n). Only the starting point changes: the step solves the same equations to
+// the same tolerances, so results differ by no more than the Newton tolerance allows.
+//  * ConstantAcceleration: vdot_n+1 = vdot_n (spatial components).
+//  * Extrapolated: vdot_n+1 extrapolated from the accelerations at the starts of the last
+//    steps of the same size (quadratic from three, linear from two, constant from one),
+//    written in the frame of corotationNode (or the inertial frame when it is -1), so on a
+//    spinning rotor the blades' centripetal and oscillating accelerations are carried along
+//    with the hub instead of being frozen in space. The history restarts when the step size
+//    changes (step cuts).
+enum class DynamicPredictor { ConstantAcceleration, Extrapolated };
 
 struct DynamicSolverOptions {
   // GeneralizedAlpha and EnergyDecaying: the spectral radius at infinite frequency (EnergyDecaying
@@ -95,6 +108,7 @@ struct DynamicSolverOptions {
   SparseSolverOptions linearSolver{};
   // The integrator (header comment); last so positional initializers written before it still fit.
   DynamicScheme scheme = DynamicScheme::GeneralizedAlpha;
+  DynamicPredictor predictor = DynamicPredictor::ConstantAcceleration;
 };
 
 struct DynamicStepReport {
@@ -204,6 +218,13 @@ class DynamicSolver {
   Mat3 factoredRotation_ = Mat3::Identity();  // corotationNode's rotation when factorized
   void solveCorotated();
   double roundOffFloor_ = 0.0;
+  // DynamicPredictor::Extrapolated: step-start accelerations of the last steps in the frame of
+  // corotationNode, newest first (history_[0] = vdot_n-1, history_[1] = vdot_n-2), valid for
+  // historyCount_ of them at step size historyStep_.
+  Mat3 predictorFrame(const std::vector<NodeState>& q) const;
+  std::array<std::vector<Vec6>, 2> history_;
+  int historyCount_ = 0;
+  double historyStep_ = -1.0;
   DynamicStats stats_;
 };
 

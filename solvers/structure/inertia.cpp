@@ -2,29 +2,25 @@
 
 namespace swashplate::structure {
 
+PointMass::PointMass(const Mat6& materialMass)
+    : m(materialMass(0, 0)),
+      // m skew(xi) sits in the lower-left block; recover m xi from it.
+      mxi(axial(materialMass.block<3, 3>(3, 0))),
+      j0(materialMass.block<3, 3>(3, 3)) {}
+
 void pointInertia(const Mat6& materialMass, const Mat3& rotation, const Vec6& v6, const Vec6& a6,
                   const Vec3& gravity, bool tangent, PointInertia& out) {
-  const double m = materialMass(0, 0);
-  // m skew(xi) sits in the lower-left block; recover m xi from it.
-  const Vec3 mxi = axial(materialMass.block<3, 3>(3, 0));
-  const Vec3 meta = rotation * mxi;  // m eta
-  const Vec3 v = v6.head<3>();
+  const PointMass pm(materialMass);
+  pointInertiaForce(pm, rotation, v6, a6, gravity, out.force, out.kineticEnergy);
+  if (!tangent) return;
+  const double m = pm.m;
+  const Vec3 meta = rotation * pm.mxi;
   const Vec3 w = v6.tail<3>();
   const Vec3 a = a6.head<3>() - gravity;
   const Vec3 alpha = a6.tail<3>();
-  // J w = R (J0 (R^T w)): matrix-vector products only; the spatial J = R J0 R^T is formed for the
-  // tangent alone (the residual-only pass of modified Newton is the hot path).
-  const Mat3& j0 = materialMass.block<3, 3>(3, 3);
-  const Vec3 jw = rotation * (j0 * (rotation.transpose() * w));
-  const Vec3 ja = rotation * (j0 * (rotation.transpose() * alpha));
-  out.force.head<3>() = m * a + alpha.cross(meta) + w.cross(w.cross(meta));
-  out.force.tail<3>() = meta.cross(a) + ja + w.cross(jw);
-  // Kinetic energy 1/2 V^T M V with the spatial mass.
-  const Vec3 p = m * v + w.cross(meta);
-  const Vec3 h = meta.cross(v) + jw;
-  out.kineticEnergy = 0.5 * (v.dot(p) + w.dot(h));
-  if (!tangent) return;
-  const Mat3 j = rotation * j0 * rotation.transpose();
+  const Vec3 jw = rotation * (pm.j0 * (rotation.transpose() * w));
+  const Vec3 ja = rotation * (pm.j0 * (rotation.transpose() * alpha));
+  const Mat3 j = rotation * pm.j0 * rotation.transpose();
   const Mat3 sMeta = skew(meta);
   const Mat3 sW = skew(w);
   out.mass.block<3, 3>(0, 0) = m * Mat3::Identity();

@@ -28,6 +28,26 @@ struct PointInertia {
 void pointInertia(const Mat6& materialMass, const Mat3& rotation, const Vec6& v6, const Vec6& a6,
                   const Vec3& gravity, bool tangent, PointInertia& out);
 
+// The force and kinetic-energy part of pointInertia (the residual-only hot path), inline.
+inline void pointInertiaForce(const PointMass& pm, const Mat3& rotation, const Vec6& v6, const Vec6& a6,
+                              const Vec3& gravity, Vec6& force, double& kineticEnergy) {
+  const Vec3 meta = rotation * pm.mxi;  // m eta
+  const Vec3 v = v6.head<3>();
+  const Vec3 w = v6.tail<3>();
+  const Vec3 a = a6.head<3>() - gravity;
+  const Vec3 alpha = a6.tail<3>();
+  // J w = R (J0 (R^T w)): matrix-vector products only; the spatial J = R J0 R^T is formed for the
+  // tangent alone.
+  const Vec3 jw = rotation * (pm.j0 * (rotation.transpose() * w));
+  const Vec3 ja = rotation * (pm.j0 * (rotation.transpose() * alpha));
+  force.head<3>() = pm.m * a + alpha.cross(meta) + w.cross(w.cross(meta));
+  force.tail<3>() = meta.cross(a) + ja + w.cross(jw);
+  // Kinetic energy 1/2 V^T M V with the spatial mass.
+  const Vec3 p = pm.m * v + w.cross(meta);
+  const Vec3 h = meta.cross(v) + jw;
+  kineticEnergy = 0.5 * (v.dot(p) + w.dot(h));
+}
+
 // Rigid body on a node: mass, centre-of-mass offset (node material frame) and the full inertia
 // tensor about the centre of mass (node material frame).
 struct RigidBody {

@@ -89,6 +89,23 @@ Mat3 bilinearTangentHessian(const Vec3& psi, const DerivativeCoefficients& d, co
   return h;
 }
 
+// d I + k skew(p) + q p p^T, entry by entry: skew(p)^2 = p p^T - |p|^2 I, so every operator of
+// the form I + x skew(p) + y skew(p)^2 needs no 3 x 3 product (the rotation kernels are the
+// residual's hot path).
+Mat3 combine(const Vec3& p, double d, double k, double q) {
+  const double x = p.x();
+  const double y = p.y();
+  const double z = p.z();
+  const double qxy = q * x * y;
+  const double qxz = q * x * z;
+  const double qyz = q * y * z;
+  Mat3 m;
+  m << d + q * x * x, qxy - k * z, qxz + k * y,  //
+      qxy + k * z, d + q * y * y, qyz - k * x,   //
+      qxz - k * y, qyz + k * x, d + q * z * z;
+  return m;
+}
+
 }  // namespace
 
 Mat3 skew(const Vec3& a) {
@@ -102,11 +119,11 @@ Vec3 axial(const Mat3& m) {
 }
 
 Mat3 expMap(const Vec3& psi) {
-  const double phi = psi.norm();
-  const double s = phi < kSeriesAngle ? evalSeries(kSinc, phi * phi) : std::sin(phi) / phi;
+  const double p2 = psi.squaredNorm();
+  const double phi = std::sqrt(p2);
+  const double s = phi < kSeriesAngle ? evalSeries(kSinc, p2) : std::sin(phi) / phi;
   const double c = tangentCoefficients(phi).a;
-  const Mat3 k = skew(psi);
-  return Mat3::Identity() + s * k + c * k * k;
+  return combine(psi, 1.0 - c * p2, s, c);  // I + s K + c K^2
 }
 
 Vec4 quaternionFromMatrix(const Mat3& r) {
@@ -151,19 +168,18 @@ Vec3 logMap(const Mat3& r) {
 }
 
 Mat3 tangentOperator(const Vec3& psi) {
-  const TangentCoefficients k = tangentCoefficients(psi.norm());
-  const Mat3 p = skew(psi);
-  return Mat3::Identity() + k.a * p + k.b * p * p;
+  const double p2 = psi.squaredNorm();
+  const TangentCoefficients k = tangentCoefficients(std::sqrt(p2));
+  return combine(psi, 1.0 - k.b * p2, k.a, k.b);  // I + A K + B K^2
 }
 
 void expMapAndTangent(const Vec3& psi, Mat3& rotation, Mat3& tangent) {
-  const double phi = psi.norm();
-  const double s = phi < kSeriesAngle ? evalSeries(kSinc, phi * phi) : std::sin(phi) / phi;
+  const double p2 = psi.squaredNorm();
+  const double phi = std::sqrt(p2);
+  const double s = phi < kSeriesAngle ? evalSeries(kSinc, p2) : std::sin(phi) / phi;
   const TangentCoefficients k = tangentCoefficients(phi);
-  const Mat3 p = skew(psi);
-  const Mat3 p2 = p * p;
-  rotation = Mat3::Identity() + s * p + k.a * p2;
-  tangent = Mat3::Identity() + k.a * p + k.b * p2;
+  rotation = combine(psi, 1.0 - k.a * p2, s, k.a);
+  tangent = combine(psi, 1.0 - k.b * p2, k.a, k.b);
 }
 
 Mat3 tangentOperatorInverse(const Vec3& psi) {
@@ -175,8 +191,7 @@ Mat3 tangentOperatorInverse(const Vec3& psi) {
     const double half = 0.5 * phi;
     g = (1.0 - half * std::cos(half) / std::sin(half)) / (phi * phi);
   }
-  const Mat3 p = skew(psi);
-  return Mat3::Identity() - 0.5 * p + g * p * p;
+  return combine(psi, 1.0 - g * phi * phi, -0.5, g);  // I - K/2 + g K^2
 }
 
 Mat3 tangentOperatorDerivative(const Vec3& psi, const Vec3& a) {

@@ -63,11 +63,13 @@ struct Variant {
   bool modifiedNewton;
   bool finiteDifferenceTangent;
   bool corotated;  // modified Newton's reused matrix turned with the hub (corotationNode)
+  bool extrapolated = false;  // DynamicPredictor::Extrapolated (in the hub's frame)
 };
 constexpr Variant kFullFd{"FD tangent, full Newton", false, true, false};
 constexpr Variant kFull{"analytic, full Newton", false, false, false};
 constexpr Variant kModified{"analytic, modified Newton", true, false, false};
 constexpr Variant kCorotated{"analytic, modified, co-rotated", true, false, true};
+constexpr Variant kExtrapolated{"co-rotated, extrapolated predictor", true, false, true, true};
 
 struct Case {
   int blades = 1;         // 1: the reference blade (root at the shaft, no precone)
@@ -178,6 +180,7 @@ RunResult run(const Case& c, const Variant& v) {
   opt.finiteDifferenceBeamTangent = v.finiteDifferenceTangent;
   opt.corotationNode = v.corotated ? 0 : -1;  // node 0: the hub (rotor) or the root (reference blade)
   opt.reuseContraction = gReuseContraction;
+  if (v.extrapolated) opt.predictor = DynamicPredictor::Extrapolated;
   DynamicSolver solver(model, opt);
   RunResult r;
   r.dofs = model.freeDofCount();
@@ -231,9 +234,10 @@ bool agrees(const RunResult& a, const RunResult& b) {
 }
 
 // Modified Newton counts only if it lands on the full-Newton answer (to the Newton tolerance).
-double best(const RunResult& full, const RunResult& modified, const RunResult& corotated) {
+double best(const RunResult& full, const RunResult& modified, const RunResult& corotated,
+            const RunResult& extrapolated) {
   double f = full.ok ? full.realTimeFactor : 0.0;
-  for (const RunResult* r : {&modified, &corotated}) {
+  for (const RunResult* r : {&modified, &corotated, &extrapolated}) {
     if (agrees(full, *r) && r->realTimeFactor > f) f = r->realTimeFactor;
   }
   return f;
@@ -248,7 +252,7 @@ std::string label(const Case& c, const Variant& v) {
 
 // Runs and prints the variants of one case (the FD tangent only when asked: it is slow).
 struct CaseRuns {
-  RunResult fd, full, modified, corotated;
+  RunResult fd, full, modified, corotated, extrapolated;
   double best = 0.0;
 };
 
@@ -264,7 +268,9 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
   print(label(c, kModified).c_str(), r.modified);
   r.corotated = run(c, kCorotated);
   print(label(c, kCorotated).c_str(), r.corotated);
-  r.best = best(r.full, r.modified, r.corotated);
+  r.extrapolated = run(c, kExtrapolated);
+  print(label(c, kExtrapolated).c_str(), r.extrapolated);
+  r.best = best(r.full, r.modified, r.corotated, r.extrapolated);
   return r;
 }
 
@@ -273,7 +279,8 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
 // Options (for profiling and tuning; the default is the whole benchmark):
 //   --rotor N         only the rotor with N elements per blade (all three Newton variants)
 //   --contraction C   modified Newton's refresh threshold (default DynamicSolverOptions: 0.5)
-//   --profile N       only the co-rotated modified-Newton run of the rotor with N elements (for valgrind)
+//   --profile N       only the fastest variant (co-rotated modified Newton, extrapolated predictor) of
+//                     the rotor with N elements (for valgrind and perf)
 int main(int argc, char** argv) {
   int only = 0;
   int profile = 0;
@@ -299,8 +306,8 @@ int main(int argc, char** argv) {
               "refresh below contraction %.2f\n\n",
               kStep, kOmega, kSteps, kSteps * kStep, gReuseContraction);
   if (profile > 0) {
-    const RunResult r = run(Case{4, profile, 2}, kCorotated);
-    print(label(Case{4, profile, 2}, kCorotated).c_str(), r);
+    const RunResult r = run(Case{4, profile, 2}, kExtrapolated);
+    print(label(Case{4, profile, 2}, kExtrapolated).c_str(), r);
     return r.ok ? 0 : 1;
   }
   if (only > 0) {

@@ -228,13 +228,16 @@ TEST(DynamicSolver, AnalyticAndFiniteDifferenceTangentsGiveTheSameIterates) {
 }
 
 // Modified Newton with the reused matrix turned with a spinning root (corotationNode) lands on the
-// full-Newton motion; an unknown node is refused by name.
+// full-Newton motion, also when Newton starts from the extrapolated co-rotated predictor
+// (DynamicPredictor::Extrapolated), which must need fewer iterations; an unknown node is refused
+// by name.
 TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
   const double omega = 20.0;
-  Vec3 tips[3];
-  long matrices[3] = {0, 0, 0};
+  Vec3 tips[4];
+  long matrices[4] = {0, 0, 0, 0};
+  long iterations[4] = {0, 0, 0, 0};
   double flap = 0.0;
-  for (int variant = 0; variant < 3; ++variant) {
+  for (int variant = 0; variant < 4; ++variant) {
     auto c = makeCantilever(6, 2, 1.0, diagonalSection(1e4, 1e4, 1e4, 1.0, 1.0, 3.0, 1.0, 1e-2, 1e-2));
     c.model.prescribeNodeRotation(0, Vec3::UnitZ(), TimeFunction::constantRate(0.0, omega));
     c.model.finalize();
@@ -248,7 +251,8 @@ TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
     opt.residualTolerance = 1e-9;
     opt.incrementTolerance = 1e-9;
     opt.modifiedNewton = variant > 0;
-    opt.corotationNode = variant == 2 ? 0 : -1;
+    opt.corotationNode = variant >= 2 ? 0 : -1;
+    if (variant == 3) opt.predictor = DynamicPredictor::Extrapolated;
     DynamicSolver solver(c.model, opt);
     for (int s = 0; s < 300; ++s) {
       ASSERT_TRUE(solver.step().converged) << "variant " << variant << " step " << s;
@@ -257,12 +261,17 @@ TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
     const NodeState& root = c.model.state().front();
     tips[variant] = root.rotation.transpose() * c.model.state()[static_cast<std::size_t>(c.tip)].position;
     matrices[variant] = solver.stats().jacobianEvaluations;
+    iterations[variant] = solver.stats().iterations;
   }
-  std::printf("  matrices over 300 steps: full %ld, modified %ld, modified co-rotated %ld; largest tip flap %.4f\n",
-              matrices[0], matrices[1], matrices[2], flap);
+  std::printf("  matrices over 300 steps: full %ld, modified %ld, modified co-rotated %ld, extrapolated %ld; "
+              "iterations %ld, %ld, %ld, %ld; largest tip flap %.4f\n",
+              matrices[0], matrices[1], matrices[2], matrices[3], iterations[0], iterations[1], iterations[2],
+              iterations[3], flap);
   EXPECT_GT(flap, 1e-2);  // the blade does flap
   EXPECT_LT((tips[1] - tips[0]).norm(), 1e-7);
   EXPECT_LT((tips[2] - tips[0]).norm(), 1e-7);
+  EXPECT_LT((tips[3] - tips[0]).norm(), 1e-7);
+  EXPECT_LT(iterations[3], iterations[2]);
 
   auto c = makeCantilever(2, 2, 1.0, diagonalSection(1e4, 1e4, 1e4, 1.0, 1.0, 1.0, 1.0, 1e-2, 1e-2));
   c.model.finalize();
