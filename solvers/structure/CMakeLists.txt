@@ -28,6 +28,9 @@ add_library(swashplate_structure STATIC
   inertia.cpp
   dynamic_solver.cpp)
 target_include_directories(swashplate_structure PUBLIC ${SWASHPLATE_SOURCE_DIR})
+# The Newton step's hot files at -O3 whatever the build type (RelWithDebInfo is -O2): GCC then inlines
+# the fixed-size Eigen products of the beam residual; 1.14x on the seven-element rotor bench
+# (docs/PERFORMANCE.md, structure, session 4). No -march: Eigen's alignment must match across files.
 set_source_files_properties(rotation.cpp beam_element.cpp inertia.cpp structural_model.cpp dynamic_solver.cpp
   PROPERTIES COMPILE_OPTIONS "-O3")
 # SuiteSparse headers stay private: only sparse_solver.cpp includes them.

@@ -30,6 +30,8 @@
 // Modified Newton (optional): the factorized iteration matrix is kept across iterations and steps
 // and refreshed only when the residual contracts by less than reuseContraction per iteration, or
 // the step size changed; with corotationNode set, the kept matrix is turned with that node.
+// Predictor (DynamicSolverOptions::predictor): constant spatial acceleration, or the accelerations
+// of the last steps extrapolated in the frame of corotationNode (DynamicPredictor below).
 //
 // Energy-consistent schemes (discrete_gradient.hpp, structural_model_energy.cpp). Per node the
 // unknown is again the step increment dU (q_n+1 = exp(dU) q_n), with the kinematics
