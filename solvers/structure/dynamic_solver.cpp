@@ -365,7 +365,8 @@ DynamicSolver::Attempt DynamicSolver::attempt(double h) {
     }
   }
   if (extrapolate) {
-    // Converged: vdot_n joins the history (no allocation after the first step: swap and assign).
+    // Converged: vdot_n joins the history (two allocations over the first two steps, none after:
+    // swap and assign).
     std::swap(history_[0], history_[1]);
     history_[0].resize(q.size(), Vec6::Zero());
     for (const int n : freeNodes_) {
