@@ -453,6 +453,10 @@ class Checker {
     if (!s.corotation_node().empty() && !s.modified_newton())
       problem("solver.corotation_node", "expected modified_newton: true with a corotation node (it turns the kept "
                                         "matrix), found modified_newton false");
+    if (s.integrator() != cf::MbSolver::GENERALIZED_ALPHA && s.extrapolated_predictor())
+      problem("solver.extrapolated_predictor",
+              fmt::format("expected the GENERALIZED_ALPHA integrator with the extrapolated predictor, found {}",
+                          cf::MbSolver::Integrator_Name(s.integrator())));
     if (s.integrator() != cf::MbSolver::GENERALIZED_ALPHA && !s.corotation_node().empty())
       problem("solver.corotation_node",
               fmt::format("expected no corotation node with integrator {} (the co-rotated kept matrix is tested "

@@ -168,6 +168,7 @@ class Orchestrator {
                     fmt::format("{} reported {}: {}", report.participant, protocol::toString(report.status), report.message),
                     1, report.tag.step},
               report.tag.seq};
+        last_reports_[report.participant] = report;  // for `ctl status`
         answers_[report.tag.seq][report.participant] = std::move(report);
       });
     };
@@ -947,9 +948,7 @@ class Orchestrator {
         s.host = it->second.announcement.host;
         s.pid = it->second.announcement.pid;
       }
-      for (const auto* from : {&late_reports_, &reports_}) {
-        const auto it = from->find(p.name());
-        if (it == from->end() || it->second.tag.step < s.step) continue;
+      if (const auto it = last_reports_.find(p.name()); it != last_reports_.end()) {
         s.step = it->second.tag.step;
         s.report = protocol::toString(it->second.status);
         s.wall_time = it->second.wall_time;
@@ -1010,6 +1009,7 @@ class Orchestrator {
   std::optional<Abort> duplicate_;
   // Reports by command (seq), then participant: with lookahead several commands are open at once.
   std::map<uint64_t, std::map<std::string, protocol::StepReport>> answers_;
+  std::map<std::string, protocol::StepReport> last_reports_;  // the latest report of each participant (status)
   uint64_t settled_seq_ = 0;                 // reports on this command and earlier ones are done with
   std::set<std::string> answered_by_loads_;  // active aero servers whose loads are relayed
   struct ReportFailure {

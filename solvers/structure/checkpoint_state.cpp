@@ -67,7 +67,11 @@ void DynamicSolver::restoreCarriedState(const CarriedState& c) {
   discardFactorization();
 }
 
+// Also restarts the extrapolated predictor's history, which is not part of the carried state:
+// the checkpointed and the restored solver then both start it afresh and stay bit-identical.
 void DynamicSolver::discardFactorization() {
+  historyCount_ = 0;
+  historyStep_ = -1.0;
   factoredStep_ = -1.0;
   factoredRotation_ = Mat3::Identity();
   solver_.discardFactorization();
