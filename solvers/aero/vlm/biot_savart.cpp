@@ -71,20 +71,35 @@ template <CoreModel kModel>
   const double r0s = r0x * r0x + r0y * r0y + r0z * r0z;
   const double n1 = std::sqrt(r1s);
   const double n2 = std::sqrt(r2s);
-  // r0.(r1/|r1| - r2/|r2|) = num / (|r1| |r2|)
-  const double num = (r0x * r1x + r0y * r1y + r0z * r1z) * n2 - (r0x * r2x + r0y * r2y + r0z * r2z) * n1;
+  const double d1 = r0x * r1x + r0y * r1y + r0z * r1z;  // r0.r1
+  const double d2 = r0x * r2x + r0y * r2y + r0z * r2z;  // r0.r2 = r0.r1 - |r0|^2
+  // The core acts on the distance to the segment, not to its line: |r0| times the distance past
+  // the nearer end along the line is ex (0 when p projects onto the segment), so that
+  // cs = |c|^2 + ex^2 = h_s^2 |r0|^2 with h_s the distance from p to the segment.
+  const double ex = std::max(0.0, -d1) + std::max(0.0, d2);
+  const double cs = c2 + ex * ex;
+  // The singular factor: r0.(r1/|r1| - r2/|r2|) / (|r1| |r2| |c|^2) = num / (|r1| |r2| |c|^2) where p
+  // projects onto the segment (r0.r1 >= 0 >= r0.r2: no cancellation in num), and the equal
+  // (|r1| + |r2|) / (|r1| |r2| (|r1| |r2| + r1.r2)) past its ends (there r1.r2 > 0: no cancellation
+  // in the denominator, and no 0/0 on the line's extension). Times the core factor
+  // cs / sqrt(cs^2 + rc^4 |r0|^4) (Vatistas) or (1 - exp(-cs / (rc^2 |r0|^2))) (Lamb-Oseen), the
+  // |c|^2 = cs of the first form cancels: numer / (|r1| |r2| den) with
+  const bool outside = ex > 0.0;
+  const double dot12 = r1x * r2x + r1y * r2y + r1z * r2z;
+  const double numer = outside ? (n1 + n2) * cs : (d1 * n2 - d2 * n1);
+  const double den = outside ? n1 * n2 + dot12 : 1.0;
   double scale = 0.0;
   if constexpr (kModel == CoreModel::kVatistas) {
-    // 1/|c|^2 -> 1/sqrt(|c|^4 + rc^4 |r0|^4): Vatistas n = 2, since |c| = h |r0|.
+    // Vatistas n = 2 on h_s: |c|^2 -> sqrt(cs^2 + rc^4 |r0|^4).
     const double t = core2 * r0s;
-    const double q = c2 * c2 + t * t;
-    scale = gamma * kInvFourPi * num / std::sqrt(std::max(r1s * r2s * q, kTiny));
+    const double q = cs * cs + t * t;
+    scale = gamma * kInvFourPi * numer / std::max(den * n1 * n2 * std::sqrt(q), kTiny);
   } else {
-    // 1/|c|^2 -> (1 - exp(-x)) / |c|^2 = f(x) / (rc^2 |r0|^2), x = h^2/rc^2, f(x) = (1 - e^-x)/x.
-    const double d = 1.0 / std::max(r0s * core2 * n1 * n2, kTiny);
-    const double x = c2 * d * n1 * n2;
+    // (1 - exp(-x)) / cs = f(x) / (rc^2 |r0|^2), x = h_s^2/rc^2, f(x) = (1 - e^-x)/x.
+    const double d = 1.0 / std::max(r0s * core2 * n1 * n2 * den, kTiny);
+    const double x = cs / std::max(r0s * core2, kTiny);
     const double f = x < 1e-12 ? 1.0 - 0.5 * x : -std::expm1(-x) / x;
-    scale = gamma * kInvFourPi * num * f * d;
+    scale = gamma * kInvFourPi * numer * f * d;
   }
   velocity[0] = scale * cx;
   velocity[1] = scale * cy;

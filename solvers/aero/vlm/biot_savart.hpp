@@ -8,6 +8,13 @@
 
 namespace swashplate::vlm {
 
+// Both cores act on h, the distance from the target to the segment (to its nearer end point past
+// its ends), not to the segment's infinite line. Where the target projects onto the segment that
+// is the distance to the line, so a straight filament is regularized as before; past the ends a
+// segment is singular once h exceeds a few core radii, so that a tree code's (singular) multipoles
+// agree with it there. With the line distance the next nodes of a curved filament, close to the
+// line's extension, saw their neighbours' segments damped, which forced the tree's core guard to
+// 40 core radii (docs/PERFORMANCE.md).
 enum class CoreModel {
   kVatistas,   // Vatistas n = 2: u_theta = Gamma h / (2 pi sqrt(h^4 + rc^4))
   kLambOseen,  // u_theta = Gamma / (2 pi h) (1 - exp(-h^2 / rc^2)); rc grows with age (see Wake)
@@ -39,10 +46,10 @@ struct PointSoA {
 
 // Flops the kernels execute per interaction (add, sub, mul = 1; fma = 2; sqrt, div = 1 each), from
 // the operation list in biot_savart_simd.cpp (independent-segment path). The benchmark divides by
-// these. The shared-node path does 48 per interaction plus 9 per node and target.
-inline constexpr int kFlopsPerInteractionVatistas = 59;
-inline constexpr int kFlopsPerInteractionScalarVatistas = 70;  // reference: no fma, r0 per interaction
-inline constexpr int kFlopsPerInteractionLambOseen = 122;
+// these. The shared-node path does 65 per interaction plus 9 per node and target.
+inline constexpr int kFlopsPerInteractionVatistas = 77;
+inline constexpr int kFlopsPerInteractionScalarVatistas = 87;  // reference: no fma, r0 per interaction
+inline constexpr int kFlopsPerInteractionLambOseen = 140;
 // Of those, the ones that go to the (slow, unpipelined) sqrt/divide unit.
 inline constexpr int kSqrtDivPerInteractionVatistas = 4;
 inline constexpr int kSqrtDivPerInteractionLambOseen = 4;

@@ -8,10 +8,11 @@
 // Operation count per interaction (lane), the basis of kFlopsPerInteraction* (add/sub/mul/max = 1,
 // fma = 2, sqrt = 1, div = 1):
 //   r1 = p - a 3, r2 = r1 - r0 3, c = r1 x r2 9, |c|^2 5, |r1|^2 5, |r2|^2 5, 2 sqrt 2,
-//   r0.r1 5, r0.r2 5, num 3                                                    -> 45 common
-//   Vatistas:   q 2, r1s r2s q 2, max 1, sqrt 1, g num 1, div 1, accumulate 6   -> 14, total 59
-//   Lamb-Oseen: n1 n2 1, den 1, max 1, div 1, x 2, series 22, min 1, exp 35, 1-e 1, div 1,
-//               select 2, scale 3, accumulate 6                                -> 77, total 122
+//   r0.r1 5, r0.r2 5, num 3, ex 4, cs 2, cmp 1, n1 n2 1, r1.r2 5, numer 3, den 2 -> 63 common
+//   Vatistas:   q 2, n12 den sqrt 2, sqrt 1, max 1, g numer 1, div 1, accumulate 6 -> 14, total 77
+//   Lamb-Oseen: nd 1, den 1, max 1, div 1, x 2, series 22, min 1, exp 35, 1-e 1, div 1,
+//               select 2, scale 3, accumulate 6                                -> 77, total 140
+// (the 18 of ex .. den are the core on the distance to the segment, see kernelScale).
 #include <immintrin.h>
 #include <omp.h>
 
@@ -81,6 +82,36 @@ inline __m256d oneMinusExpOverX(__m256d x) {
   return _mm256_blendv_pd(big, s, small);
 }
 
+// The regularized kernel's scale for 4 lanes (see segmentVelocityT in biot_savart.cpp for the
+// algebra): the core acts on the distance h_s from p to the segment, cs = h_s^2 |r0|^2 =
+// |c|^2 + ex^2, ex = max(0, -r0.r1) + max(0, r0.r2); inside the segment's span the singular factor
+// is num / (|r1| |r2| |c|^2), past its ends (|r1| + |r2|) / (|r1| |r2| (|r1| |r2| + r1.r2)), both
+// free of cancellation where they are used. Still one divide and no extra square root.
+template <CoreModel kModel>
+inline __m256d kernelScale(__m256d r1x, __m256d r1y, __m256d r1z, __m256d r2x, __m256d r2y, __m256d r2z,
+                           __m256d c2, __m256d n1, __m256d n2, __m256d d1, __m256d d2, __m256d g, __m256d core) {
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d ex = _mm256_add_pd(_mm256_max_pd(zero, _mm256_sub_pd(zero, d1)), _mm256_max_pd(zero, d2));
+  const __m256d cs = _mm256_fmadd_pd(ex, ex, c2);
+  const __m256d outside = _mm256_cmp_pd(ex, zero, _CMP_GT_OQ);
+  const __m256d n12 = _mm256_mul_pd(n1, n2);
+  const __m256d dot12 = _mm256_fmadd_pd(r1z, r2z, _mm256_fmadd_pd(r1y, r2y, _mm256_mul_pd(r1x, r2x)));
+  const __m256d num = _mm256_fmsub_pd(d1, n2, _mm256_mul_pd(d2, n1));
+  const __m256d numer = _mm256_blendv_pd(num, _mm256_mul_pd(_mm256_add_pd(n1, n2), cs), outside);
+  const __m256d den = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_add_pd(n12, dot12), outside);
+  const __m256d tiny = _mm256_set1_pd(kTiny);
+  if constexpr (kModel == CoreModel::kVatistas) {
+    const __m256d q = _mm256_fmadd_pd(cs, cs, core);  // core = (rc^2 r0^2)^2
+    const __m256d rad = _mm256_max_pd(_mm256_mul_pd(_mm256_mul_pd(n12, den), _mm256_sqrt_pd(q)), tiny);
+    return _mm256_div_pd(_mm256_mul_pd(g, numer), rad);
+  } else {
+    const __m256d nd = _mm256_mul_pd(n12, den);
+    const __m256d d = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_max_pd(_mm256_mul_pd(core, nd), tiny));
+    const __m256d xx = _mm256_mul_pd(_mm256_mul_pd(cs, d), nd);  // core = rc^2 r0^2: xx = h_s^2 / rc^2
+    return _mm256_mul_pd(_mm256_mul_pd(g, numer), _mm256_mul_pd(oneMinusExpOverX(xx), d));
+  }
+}
+
 // Adds the velocity of segments [k0, k1) at 4 targets to (ox, oy, oz).
 template <CoreModel kModel>
 inline void block(const SegmentPre& s, std::size_t k0, std::size_t k1, const double* px, const double* py,
@@ -91,7 +122,6 @@ inline void block(const SegmentPre& s, std::size_t k0, std::size_t k1, const dou
   __m256d ux = _mm256_loadu_pd(ox);
   __m256d uy = _mm256_loadu_pd(oy);
   __m256d uz = _mm256_loadu_pd(oz);
-  const __m256d tiny = _mm256_set1_pd(kTiny);
   for (std::size_t k = k0; k < k1; ++k) {
     const __m256d r0x = _mm256_broadcast_sd(&s.r0x[k]);
     const __m256d r0y = _mm256_broadcast_sd(&s.r0y[k]);
@@ -112,20 +142,8 @@ inline void block(const SegmentPre& s, std::size_t k0, std::size_t k1, const dou
     const __m256d n2 = _mm256_sqrt_pd(r2s);
     const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
     const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
-    const __m256d num = _mm256_fmsub_pd(d1, n2, _mm256_mul_pd(d2, n1));
-    const __m256d g = _mm256_broadcast_sd(&s.g[k]);
-    __m256d scale;
-    if constexpr (kModel == CoreModel::kVatistas) {
-      const __m256d q = _mm256_fmadd_pd(c2, c2, _mm256_broadcast_sd(&s.core[k]));  // core = (rc^2 r0^2)^2
-      const __m256d rad = _mm256_max_pd(_mm256_mul_pd(_mm256_mul_pd(r1s, r2s), q), tiny);
-      scale = _mm256_div_pd(_mm256_mul_pd(g, num), _mm256_sqrt_pd(rad));
-    } else {
-      const __m256d n12 = _mm256_mul_pd(n1, n2);
-      const __m256d den = _mm256_max_pd(_mm256_mul_pd(_mm256_broadcast_sd(&s.core[k]), n12), tiny);
-      const __m256d d = _mm256_div_pd(_mm256_set1_pd(1.0), den);  // core = rc^2 r0^2
-      const __m256d xx = _mm256_mul_pd(_mm256_mul_pd(c2, d), n12);
-      scale = _mm256_mul_pd(_mm256_mul_pd(g, num), _mm256_mul_pd(oneMinusExpOverX(xx), d));
-    }
+    const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
+                                              _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
     ux = _mm256_fmadd_pd(scale, cx, ux);
     uy = _mm256_fmadd_pd(scale, cy, uy);
     uz = _mm256_fmadd_pd(scale, cz, uz);
@@ -239,7 +257,6 @@ inline void nodeBlock(const SegmentPre& s, const NodePre& np, std::size_t ns, La
   __m256d ux = _mm256_setzero_pd();
   __m256d uy = _mm256_setzero_pd();
   __m256d uz = _mm256_setzero_pd();
-  const __m256d tiny = _mm256_set1_pd(kTiny);
   for (std::size_t k = 0; k < ns; ++k) {
     const auto a = static_cast<std::size_t>(np.i1[k]);
     const auto b = static_cast<std::size_t>(np.i2[k]);
@@ -260,20 +277,8 @@ inline void nodeBlock(const SegmentPre& s, const NodePre& np, std::size_t ns, La
     const __m256d n2 = _mm256_load_pd(norms[b].v);
     const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
     const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
-    const __m256d num = _mm256_fmsub_pd(d1, n2, _mm256_mul_pd(d2, n1));
-    const __m256d g = _mm256_broadcast_sd(&s.g[k]);
-    const __m256d n12 = _mm256_mul_pd(n1, n2);
-    __m256d scale;
-    if constexpr (kModel == CoreModel::kVatistas) {
-      const __m256d q = _mm256_fmadd_pd(c2, c2, _mm256_broadcast_sd(&s.core[k]));
-      const __m256d rad = _mm256_max_pd(_mm256_mul_pd(_mm256_mul_pd(n12, n12), q), tiny);
-      scale = _mm256_div_pd(_mm256_mul_pd(g, num), _mm256_sqrt_pd(rad));
-    } else {
-      const __m256d den = _mm256_max_pd(_mm256_mul_pd(_mm256_broadcast_sd(&s.core[k]), n12), tiny);
-      const __m256d d = _mm256_div_pd(_mm256_set1_pd(1.0), den);
-      const __m256d xx = _mm256_mul_pd(_mm256_mul_pd(c2, d), n12);
-      scale = _mm256_mul_pd(_mm256_mul_pd(g, num), _mm256_mul_pd(oneMinusExpOverX(xx), d));
-    }
+    const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
+                                              _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
     ux = _mm256_fmadd_pd(scale, cx, ux);
     uy = _mm256_fmadd_pd(scale, cy, uy);
     uz = _mm256_fmadd_pd(scale, cz, uz);

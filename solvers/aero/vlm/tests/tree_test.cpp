@@ -172,6 +172,63 @@ TEST(TreeEvaluator, EmptyInputsGiveZeroVelocities) {
   EXPECT_EQ(out.z[0], 0.0);
 }
 
+// The far field (singular multipoles) against the regularized direct sum as a function of the
+// core guard, for targets on the filament (its nodes, next to the line extensions of the
+// neighbouring segments) and off it (10 core radii out). A tip-vortex-like helix, 5 degree
+// segments, core 0.05 m, leaves of 8: the guard does not set the error, the opening criterion does
+// (theta^4). Then the rotor wake, where it did: with the core on the distance to the segment's
+// line (before 2026-12-13) its nodes saw 3.3e-4 at a guard of 4 and theta 0.3 (5.6e-5 at 40);
+// with the core on the distance to the segment 8.3e-5 (measured with /tmp sweeps of both kernels,
+// docs/PERFORMANCE.md).
+TEST(TreeEvaluator, FarFieldMatchesTheRegularizedSumWhateverTheGuard) {
+  SegmentSoA s;
+  PointSoA on, off;
+  const double radius = 4.9, pitch = 0.8, rc = 0.05, dpsi = 5.0 * std::numbers::pi / 180.0;
+  auto helix = [&](int k, double dr, double* q) {
+    const double psi = k * dpsi;
+    q[0] = (radius + dr) * std::cos(psi);
+    q[1] = (radius + dr) * std::sin(psi);
+    q[2] = -pitch * psi;
+  };
+  for (int k = 0; k < 72 * 6; ++k) {
+    double a[3], b[3], q[3];
+    helix(k, 0.0, a);
+    helix(k + 1, 0.0, b);
+    s.push(a, b, 10.0, rc * rc);
+    on.push(a[0], a[1], a[2]);
+    helix(k, 10.0 * rc, q);
+    off.push(q[0], q[1], q[2]);
+  }
+  for (const PointSoA* p : {&on, &off}) {
+    PointSoA direct, tree;
+    inducedVelocitySimd(s, *p, CoreModel::kVatistas, direct);
+    for (double guard : {2.0, 4.0, 10.0, 40.0}) {
+      TreeOptions o;
+      o.core_guard = guard;
+      o.theta = 0.2;  // a lone strong filament: theta 0.3 leaves 2.8e-4 (truncation, any guard)
+      o.leaf_segments = 8;
+      o.leaf_targets = 8;
+      TreeEvaluator t(o);
+      t.evaluate(s, *p, CoreModel::kVatistas, tree);
+      const double e = maxRelError(tree, direct);
+      std::printf("helix, %s, guard %.0f: max rel error %.3g\n", p == &on ? "nodes" : "off", guard, e);
+      EXPECT_GT(t.lastFarInteractions(), 0.0);
+      // 1e-4 of the largest speed, the issue's bound, at every guard.
+      EXPECT_LT(e, 1e-4) << (p == &on ? "nodes" : "off the filament") << ", guard " << guard;
+    }
+  }
+  // The rotor wake of vlm_bench's reference rotor size (1.3e4 segments): guard 4 meets the bound.
+  SegmentSoA w;
+  PointSoA nodes, direct, tree;
+  helicalWake(3, 14, 145, dpsi, 0.005, w, nodes);
+  inducedVelocitySimd(w, nodes, CoreModel::kVatistas, direct);
+  TreeOptions o;
+  o.core_guard = 4.0;
+  TreeEvaluator t(o);
+  t.evaluate(w, nodes, CoreModel::kVatistas, tree);
+  EXPECT_LT(maxRelError(tree, direct), 1e-4);
+}
+
 // Validation (ctest vlm_tree_error): a 2e4-element rotor wake at the default theta, every wake node
 // against direct summation: max error below 1e-4 of the largest induced speed (issue 5's target).
 TEST(ValidationTreeError, TwentyThousandElementWakeAtTheDefaultTheta) {
