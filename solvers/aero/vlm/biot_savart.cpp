@@ -158,7 +158,22 @@ void prepareSegmentsAvx2(const SegmentSoA& s, CoreModel model, PreparedSegments&
 void accumulateRangesAvx2(const PreparedSegments& pre, const std::uint32_t* ranges, std::size_t range_count,
                           const double* px, const double* py, const double* pz, std::size_t n, double* ux,
                           double* uy, double* uz);
+bool prepareSharedNodesAvx2(const SegmentSoA& s, PreparedSegments& pre);
+void accumulateRangesSharedAvx2(const PreparedSegments& pre, const std::uint32_t* ranges, std::size_t range_count,
+                                const double* px, const double* py, const double* pz, std::size_t n, double* ux,
+                                double* uy, double* uz, SharedNodeScratch& scratch);
 }  // namespace detail
+
+bool prepareSharedNodes(const SegmentSoA& segments, PreparedSegments& prepared) {
+  return simdAvailable() && detail::prepareSharedNodesAvx2(segments, prepared);
+}
+
+void accumulateSegmentRangesShared(const PreparedSegments& prepared, const std::uint32_t* ranges,
+                                   std::size_t range_count, const double* px, const double* py, const double* pz,
+                                   std::size_t n, double* ux, double* uy, double* uz, SharedNodeScratch& scratch) {
+  if (n == 0) return;
+  detail::accumulateRangesSharedAvx2(prepared, ranges, range_count, px, py, pz, n, ux, uy, uz, scratch);
+}
 
 PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model) {
   PreparedSegments pre;

@@ -240,6 +240,36 @@ struct alignas(32) Lane4 {
   double v[4];
 };
 
+// One segment k with end points (ax, ay, az) and (bx, by, bz) and their precomputed distances n1,
+// n2 to the 4 targets (x, y, z), added to (ux, uy, uz): the shared-node paths' inner step.
+template <CoreModel kModel>
+inline void nodeSegment(const SegmentPre& s, std::size_t k, __m256d x, __m256d y, __m256d z, const double* ax,
+                        const double* ay, const double* az, const double* bx, const double* by, const double* bz,
+                        const double* norm1, const double* norm2, __m256d& ux, __m256d& uy, __m256d& uz) {
+  const __m256d r0x = _mm256_broadcast_sd(&s.r0x[k]);
+  const __m256d r0y = _mm256_broadcast_sd(&s.r0y[k]);
+  const __m256d r0z = _mm256_broadcast_sd(&s.r0z[k]);
+  const __m256d r1x = _mm256_sub_pd(x, _mm256_broadcast_sd(ax));
+  const __m256d r1y = _mm256_sub_pd(y, _mm256_broadcast_sd(ay));
+  const __m256d r1z = _mm256_sub_pd(z, _mm256_broadcast_sd(az));
+  const __m256d r2x = _mm256_sub_pd(x, _mm256_broadcast_sd(bx));
+  const __m256d r2y = _mm256_sub_pd(y, _mm256_broadcast_sd(by));
+  const __m256d r2z = _mm256_sub_pd(z, _mm256_broadcast_sd(bz));
+  const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
+  const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
+  const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
+  const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
+  const __m256d n1 = _mm256_loadu_pd(norm1);
+  const __m256d n2 = _mm256_loadu_pd(norm2);
+  const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
+  const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
+  const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
+                                            _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
+  ux = _mm256_fmadd_pd(scale, cx, ux);
+  uy = _mm256_fmadd_pd(scale, cy, uy);
+  uz = _mm256_fmadd_pd(scale, cz, uz);
+}
+
 template <CoreModel kModel>
 inline void nodeBlock(const SegmentPre& s, const NodePre& np, std::size_t ns, Lane4* norms, const double* px,
                       const double* py, const double* pz, double* ox, double* oy, double* oz) {
@@ -260,28 +290,8 @@ inline void nodeBlock(const SegmentPre& s, const NodePre& np, std::size_t ns, La
   for (std::size_t k = 0; k < ns; ++k) {
     const auto a = static_cast<std::size_t>(np.i1[k]);
     const auto b = static_cast<std::size_t>(np.i2[k]);
-    const __m256d r0x = _mm256_broadcast_sd(&s.r0x[k]);
-    const __m256d r0y = _mm256_broadcast_sd(&s.r0y[k]);
-    const __m256d r0z = _mm256_broadcast_sd(&s.r0z[k]);
-    const __m256d r1x = _mm256_sub_pd(x, _mm256_broadcast_sd(&np.x[a]));
-    const __m256d r1y = _mm256_sub_pd(y, _mm256_broadcast_sd(&np.y[a]));
-    const __m256d r1z = _mm256_sub_pd(z, _mm256_broadcast_sd(&np.z[a]));
-    const __m256d r2x = _mm256_sub_pd(x, _mm256_broadcast_sd(&np.x[b]));
-    const __m256d r2y = _mm256_sub_pd(y, _mm256_broadcast_sd(&np.y[b]));
-    const __m256d r2z = _mm256_sub_pd(z, _mm256_broadcast_sd(&np.z[b]));
-    const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
-    const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
-    const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
-    const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
-    const __m256d n1 = _mm256_load_pd(norms[a].v);
-    const __m256d n2 = _mm256_load_pd(norms[b].v);
-    const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
-    const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
-    const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
-                                              _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
-    ux = _mm256_fmadd_pd(scale, cx, ux);
-    uy = _mm256_fmadd_pd(scale, cy, uy);
-    uz = _mm256_fmadd_pd(scale, cz, uz);
+    nodeSegment<kModel>(s, k, x, y, z, &np.x[a], &np.y[a], &np.z[a], &np.x[b], &np.y[b], &np.z[b], norms[a].v,
+                        norms[b].v, ux, uy, uz);
   }
   _mm256_storeu_pd(ox, ux);
   _mm256_storeu_pd(oy, uy);
@@ -366,6 +376,103 @@ void accumulateRangesAvx2(const PreparedSegments& pre, const std::uint32_t* rang
       uy[i0 + l] = oy[l];
       uz[i0 + l] = oz[l];
     }
+  }
+}
+
+bool prepareSharedNodesAvx2(const SegmentSoA& s, PreparedSegments& pre) {
+  NodePre np;
+  if (!buildNodes(s, np)) return false;
+  pre.nx = std::move(np.x);
+  pre.ny = std::move(np.y);
+  pre.nz = std::move(np.z);
+  pre.node1 = std::move(np.i1);
+  pre.node2 = std::move(np.i2);
+  return true;
+}
+
+namespace {
+template <CoreModel kModel>
+void sharedRanges(const PreparedSegments& pre, const std::uint32_t* ranges, std::size_t range_count, const double* px,
+                  const double* py, const double* pz, std::size_t n, double* ux, double* uy, double* uz,
+                  SharedNodeScratch& sc) {
+  // The nodes of these ranges, numbered locally in order of first use.
+  if (sc.slot.size() != pre.nx.size()) sc.slot.assign(pre.nx.size(), -1);
+  sc.local1.clear();
+  sc.local2.clear();
+  sc.nodes.clear();
+  const auto local = [&sc](std::int32_t node) {
+    std::int32_t& slot = sc.slot[static_cast<std::size_t>(node)];
+    if (slot < 0) {
+      slot = static_cast<std::int32_t>(sc.nodes.size());
+      sc.nodes.push_back(node);
+    }
+    return slot;
+  };
+  for (std::size_t m = 0; m < range_count; ++m) {
+    for (std::uint32_t k = ranges[2 * m]; k < ranges[2 * m + 1]; ++k) {
+      sc.local1.push_back(local(pre.node1[k]));
+      sc.local2.push_back(local(pre.node2[k]));
+    }
+  }
+  const std::size_t nl = sc.nodes.size();
+  sc.lx.resize(nl);
+  sc.ly.resize(nl);
+  sc.lz.resize(nl);
+  for (std::size_t l = 0; l < nl; ++l) {
+    const auto node = static_cast<std::size_t>(sc.nodes[l]);
+    sc.lx[l] = pre.nx[node];
+    sc.ly[l] = pre.ny[node];
+    sc.lz[l] = pre.nz[node];
+    sc.slot[node] = -1;  // reset for the next call
+  }
+  sc.norms.resize(4 * nl);
+  for (std::size_t i0 = 0; i0 < n; i0 += 4) {
+    double bx[4], by[4], bz[4], ox[4], oy[4], oz[4];
+    for (std::size_t l = 0; l < 4; ++l) {
+      const std::size_t i = std::min(i0 + l, n - 1);
+      bx[l] = px[i];
+      by[l] = py[i];
+      bz[l] = pz[i];
+    }
+    const __m256d x = _mm256_loadu_pd(bx);
+    const __m256d y = _mm256_loadu_pd(by);
+    const __m256d z = _mm256_loadu_pd(bz);
+    for (std::size_t l = 0; l < nl; ++l) {
+      const __m256d rx = _mm256_sub_pd(x, _mm256_broadcast_sd(&sc.lx[l]));
+      const __m256d ry = _mm256_sub_pd(y, _mm256_broadcast_sd(&sc.ly[l]));
+      const __m256d rz = _mm256_sub_pd(z, _mm256_broadcast_sd(&sc.lz[l]));
+      _mm256_storeu_pd(&sc.norms[4 * l],
+                       _mm256_sqrt_pd(_mm256_fmadd_pd(rz, rz, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rx, rx)))));
+    }
+    __m256d vx = _mm256_setzero_pd(), vy = _mm256_setzero_pd(), vz = _mm256_setzero_pd();
+    std::size_t j = 0;
+    for (std::size_t m = 0; m < range_count; ++m) {
+      for (std::uint32_t k = ranges[2 * m]; k < ranges[2 * m + 1]; ++k, ++j) {
+        const auto a = static_cast<std::size_t>(sc.local1[j]);
+        const auto b = static_cast<std::size_t>(sc.local2[j]);
+        nodeSegment<kModel>(pre, k, x, y, z, &sc.lx[a], &sc.ly[a], &sc.lz[a], &sc.lx[b], &sc.ly[b], &sc.lz[b],
+                            &sc.norms[4 * a], &sc.norms[4 * b], vx, vy, vz);
+      }
+    }
+    _mm256_storeu_pd(ox, vx);
+    _mm256_storeu_pd(oy, vy);
+    _mm256_storeu_pd(oz, vz);
+    for (std::size_t l = 0; l < 4 && i0 + l < n; ++l) {
+      ux[i0 + l] += ox[l];
+      uy[i0 + l] += oy[l];
+      uz[i0 + l] += oz[l];
+    }
+  }
+}
+}  // namespace
+
+void accumulateRangesSharedAvx2(const PreparedSegments& pre, const std::uint32_t* ranges, std::size_t range_count,
+                                const double* px, const double* py, const double* pz, std::size_t n, double* ux,
+                                double* uy, double* uz, SharedNodeScratch& scratch) {
+  if (pre.model == CoreModel::kVatistas) {
+    sharedRanges<CoreModel::kVatistas>(pre, ranges, range_count, px, py, pz, n, ux, uy, uz, scratch);
+  } else {
+    sharedRanges<CoreModel::kLambOseen>(pre, ranges, range_count, px, py, pz, n, ux, uy, uz, scratch);
   }
 }
 

@@ -33,6 +33,7 @@
 // once per evaluation (gathering them per group cost 4x the direct sum on a rotor wake).
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -50,6 +51,7 @@ namespace swashplate::vlm {
 namespace {
 
 constexpr double kInvFourPi = 0.25 / std::numbers::pi;
+constexpr double kTwelfth = 1.0 / 12.0;
 
 struct Node {
   std::uint32_t begin = 0, end = 0;  // range in the tree order
@@ -167,10 +169,10 @@ void cellMoments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Ce
       for (int j = 0; j < 3; ++j) {
         c.m1[n][j] += gl * d[j];
         for (int k2 = j; k2 < 3; ++k2) {
-          c.m2[n][j][k2] += gl * (d[j] * d[k2] + l[j] * l[k2] / 12.0);
+          c.m2[n][j][k2] += gl * (d[j] * d[k2] + l[j] * l[k2] * kTwelfth);
           for (int l2 = k2; l2 < 3; ++l2) {
             c.m3[n][j][k2][l2] += gl * (d[j] * d[k2] * d[l2] +
-                                        (l[j] * l[k2] * d[l2] + l[j] * d[k2] * l[l2] + d[j] * l[k2] * l[l2]) / 12.0);
+                                        (l[j] * l[k2] * d[l2] + l[j] * d[k2] * l[l2] + d[j] * l[k2] * l[l2]) * kTwelfth);
           }
         }
       }
@@ -196,6 +198,133 @@ void cellMoments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Ce
   }
   c.rho = std::sqrt(rho2);
   c.core = std::sqrt(core2);
+}
+
+// The far field of a cell as one polynomial per output in R = x - X and 1/r^2, the constants and
+// 1/(4 pi) folded in (same formulas as farField below), for the AVX2 evaluation: with
+// W_in = R_i A_n + B_ni the velocity is u = R x A + (B_21 - B_12, B_02 - B_20, B_10 - B_01), and
+//   A_n = r^-3 (-M0_n + r^-2 (1.5 tr M2_n - 3 M1_n.R + r^-2 (7.5 T3_n.R - 7.5 R.M2_n.R
+//         + r^-2 (-17.5 M3_n:RRR)))),
+//   B_ni = r^-3 (M1_ni + r^-2 (-1.5 T3_ni + 3 M2_ni.R + r^-2 7.5 M3_ni:RR)).
+// RR and RRR enter through their 6 and 10 distinct products, the multiplicities folded into the
+// coefficients. 108 doubles per cell: centre 3, A 3 x 24, antisymmetric B 3 x 11.
+constexpr int kFarCoefs = 108;
+struct alignas(32) FarCoefs {
+  double c[kFarCoefs];
+};
+
+void farCoefficients(const Cell& c, FarCoefs& f) {
+  double* o = f.c;
+  o[0] = c.x;
+  o[1] = c.y;
+  o[2] = c.z;
+  // Distinct index pairs (xx, yy, zz, xy, xz, yz) and triples, with their multiplicities.
+  static constexpr int kPair[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  static constexpr double kPairMult[6] = {1, 1, 1, 2, 2, 2};
+  static constexpr int kTriple[10][3] = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {0, 0, 1}, {0, 0, 2},
+                                         {0, 1, 1}, {1, 1, 2}, {0, 2, 2}, {1, 2, 2}, {0, 1, 2}};
+  static constexpr double kTripleMult[10] = {1, 1, 1, 3, 3, 3, 3, 3, 3, 6};
+  const double k = kInvFourPi;
+  for (int n = 0; n < 3; ++n) {
+    double* a = o + 3 + 24 * n;
+    a[0] = -k * c.m0[n];
+    a[1] = 1.5 * k * (c.m2[n][0][0] + c.m2[n][1][1] + c.m2[n][2][2]);
+    for (int j = 0; j < 3; ++j) a[2 + j] = -3.0 * k * c.m1[n][j];
+    for (int j = 0; j < 3; ++j) a[5 + j] = 7.5 * k * c.t3[n][j];
+    for (int q = 0; q < 6; ++q) a[8 + q] = -7.5 * k * kPairMult[q] * c.m2[n][kPair[q][0]][kPair[q][1]];
+    for (int q = 0; q < 10; ++q) {
+      a[14 + q] = -17.5 * k * kTripleMult[q] * c.m3[n][kTriple[q][0]][kTriple[q][1]][kTriple[q][2]];
+    }
+  }
+  // u_m gets B_{na ia} - B_{nb ib}.
+  static constexpr int kAnti[3][4] = {{2, 1, 1, 2}, {0, 2, 2, 0}, {1, 0, 0, 1}};
+  for (int m = 0; m < 3; ++m) {
+    const int na = kAnti[m][0], ia = kAnti[m][1], nb = kAnti[m][2], ib = kAnti[m][3];
+    double* b = o + 75 + 11 * m;
+    b[0] = k * (c.m1[na][ia] - c.m1[nb][ib]);
+    b[1] = -1.5 * k * (c.t3[na][ia] - c.t3[nb][ib]);
+    for (int j = 0; j < 3; ++j) b[2 + j] = 3.0 * k * (c.m2[na][ia][j] - c.m2[nb][ib][j]);
+    for (int q = 0; q < 6; ++q) {
+      const int j = kPair[q][0], l = kPair[q][1];
+      b[5 + q] = 7.5 * k * kPairMult[q] * (c.m3[na][ia][j][l] - c.m3[nb][ib][j][l]);
+    }
+  }
+}
+
+[[gnu::target("avx2,fma")]] inline __m256d broadcastAvx2(const double* c, int q) { return _mm256_broadcast_sd(c + q); }
+
+// Adds the far field of `count` cells (coefficients f[far[0..count)]) at n targets, 4 per AVX2
+// register (the last block padded by repeating the last target). Cells outer, so that a cell's
+// coefficients are read from L2 once and broadcast from L1 for every block.
+[[gnu::target("avx2,fma")]] void farFieldAvx2(const FarCoefs* f, const std::uint32_t* far, std::size_t count,
+                                               const double* px, const double* py, const double* pz, std::size_t n,
+                                               double* ux, double* uy, double* uz) {
+  constexpr std::size_t kMaxBlocks = 64;
+  alignas(32) double bx[4 * kMaxBlocks], by[4 * kMaxBlocks], bz[4 * kMaxBlocks];
+  alignas(32) double ox[4 * kMaxBlocks] = {}, oy[4 * kMaxBlocks] = {}, oz[4 * kMaxBlocks] = {};
+  for (std::size_t i0 = 0; i0 < n; i0 += 4 * kMaxBlocks) {
+    const std::size_t m = std::min(n - i0, 4 * kMaxBlocks);
+    const std::size_t padded = (m + 3) & ~std::size_t{3};
+    for (std::size_t l = 0; l < padded; ++l) {
+      const std::size_t i = i0 + std::min(l, m - 1);
+      bx[l] = px[i];
+      by[l] = py[i];
+      bz[l] = pz[i];
+      ox[l] = oy[l] = oz[l] = 0.0;
+    }
+    for (std::size_t ci = 0; ci < count; ++ci) {
+      const double* c = f[far[ci]].c;
+      for (std::size_t l = 0; l < padded; l += 4) {
+        const __m256d rx = _mm256_sub_pd(_mm256_load_pd(bx + l), broadcastAvx2(c, 0));
+        const __m256d ry = _mm256_sub_pd(_mm256_load_pd(by + l), broadcastAvx2(c, 1));
+        const __m256d rz = _mm256_sub_pd(_mm256_load_pd(bz + l), broadcastAvx2(c, 2));
+        const __m256d r2 = _mm256_fmadd_pd(rz, rz, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rx, rx)));
+        const __m256d ir2 = _mm256_div_pd(_mm256_set1_pd(1.0), r2);
+        const __m256d ir3 = _mm256_mul_pd(ir2, _mm256_sqrt_pd(ir2));
+        const __m256d xx = _mm256_mul_pd(rx, rx), yy = _mm256_mul_pd(ry, ry), zz = _mm256_mul_pd(rz, rz);
+        const __m256d xy = _mm256_mul_pd(rx, ry), xz = _mm256_mul_pd(rx, rz), yz = _mm256_mul_pd(ry, rz);
+        const __m256d rr[6] = {xx, yy, zz, xy, xz, yz};
+        const __m256d rrr[10] = {_mm256_mul_pd(xx, rx), _mm256_mul_pd(yy, ry), _mm256_mul_pd(zz, rz),
+                                 _mm256_mul_pd(xx, ry), _mm256_mul_pd(xx, rz), _mm256_mul_pd(yy, rx),
+                                 _mm256_mul_pd(yy, rz), _mm256_mul_pd(zz, rx), _mm256_mul_pd(zz, ry),
+                                 _mm256_mul_pd(xy, rz)};
+        __m256d A[3], B[3];
+        for (int nn = 0; nn < 3; ++nn) {
+          const int q = 3 + 24 * nn;
+          __m256d d = _mm256_mul_pd(broadcastAvx2(c, q + 14), rrr[0]);
+          for (int t = 1; t < 10; ++t) d = _mm256_fmadd_pd(broadcastAvx2(c, q + 14 + t), rrr[t], d);
+          __m256d g = _mm256_fmadd_pd(d, ir2, _mm256_mul_pd(broadcastAvx2(c, q + 5), rx));
+          g = _mm256_fmadd_pd(broadcastAvx2(c, q + 6), ry, g);
+          g = _mm256_fmadd_pd(broadcastAvx2(c, q + 7), rz, g);
+          for (int t = 0; t < 6; ++t) g = _mm256_fmadd_pd(broadcastAvx2(c, q + 8 + t), rr[t], g);
+          __m256d be = _mm256_fmadd_pd(g, ir2, broadcastAvx2(c, q + 1));
+          be = _mm256_fmadd_pd(broadcastAvx2(c, q + 2), rx, be);
+          be = _mm256_fmadd_pd(broadcastAvx2(c, q + 3), ry, be);
+          be = _mm256_fmadd_pd(broadcastAvx2(c, q + 4), rz, be);
+          A[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(be, ir2, broadcastAvx2(c, q)));
+          const int p = 75 + 11 * nn;
+          __m256d e = _mm256_mul_pd(broadcastAvx2(c, p + 5), rr[0]);
+          for (int t = 1; t < 6; ++t) e = _mm256_fmadd_pd(broadcastAvx2(c, p + 5 + t), rr[t], e);
+          __m256d h = _mm256_fmadd_pd(e, ir2, broadcastAvx2(c, p + 1));
+          h = _mm256_fmadd_pd(broadcastAvx2(c, p + 2), rx, h);
+          h = _mm256_fmadd_pd(broadcastAvx2(c, p + 3), ry, h);
+          h = _mm256_fmadd_pd(broadcastAvx2(c, p + 4), rz, h);
+          B[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(h, ir2, broadcastAvx2(c, p)));
+        }
+        const __m256d vx = _mm256_add_pd(_mm256_fmsub_pd(ry, A[2], _mm256_mul_pd(rz, A[1])), B[0]);
+        const __m256d vy = _mm256_add_pd(_mm256_fmsub_pd(rz, A[0], _mm256_mul_pd(rx, A[2])), B[1]);
+        const __m256d vz = _mm256_add_pd(_mm256_fmsub_pd(rx, A[1], _mm256_mul_pd(ry, A[0])), B[2]);
+        _mm256_store_pd(ox + l, _mm256_add_pd(_mm256_load_pd(ox + l), vx));
+        _mm256_store_pd(oy + l, _mm256_add_pd(_mm256_load_pd(oy + l), vy));
+        _mm256_store_pd(oz + l, _mm256_add_pd(_mm256_load_pd(oz + l), vz));
+      }
+    }
+    for (std::size_t l = 0; l < m; ++l) {
+      ux[i0 + l] += ox[l];
+      uy[i0 + l] += oy[l];
+      uz[i0 + l] += oz[l];
+    }
+  }
 }
 
 // Adds the cell's far-field velocity at p to u (formulas at the top of the file).
@@ -251,6 +380,7 @@ TreeEvaluator::TreeEvaluator(const TreeOptions& options) : options_(options) {
   }
   if (options_.leaf_segments < 1) bad("leaf_segments", options_.leaf_segments, ">= 1");
   if (options_.leaf_targets < 1) bad("leaf_targets", options_.leaf_targets, ">= 1");
+  if (options_.min_targets < 0) bad("min_targets", options_.min_targets, ">= 0");
   if (options_.check_samples < 0) bad("check_samples", options_.check_samples, ">= 0");
 }
 
@@ -268,6 +398,15 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     throw std::invalid_argument("TreeEvaluator: more than 2^32 segments or targets");
   }
   const int nthreads = options_.threads > 0 ? options_.threads : omp_get_max_threads();
+  if (nt < static_cast<std::size_t>(options_.min_targets)) {
+    inducedVelocitySimd(segments, targets, model, out, options_.threads);
+    last_near_ = static_cast<double>(ns) * static_cast<double>(nt);
+    if (options_.check_samples > 0) {
+      last_check_ = checkAgainstDirect(segments, targets, model, out,
+                                       static_cast<std::size_t>(options_.check_samples), options_.threads);
+    }
+    return;
+  }
 
   // Source tree over the midpoints; the segments are copied into tree order so that every cell is
   // a contiguous range.
@@ -286,13 +425,20 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     s.push(a, b, segments.gamma[k], segments.core2[k]);
   }
   // Prepared once: the near field of every group runs on ranges of these, no copies.
-  const PreparedSegments prepared = prepareSegments(s, model);
+  PreparedSegments prepared = prepareSegments(s, model);
+  // Wake grids share their end points: the near field then computes |p - node| once per node of
+  // a group's near ranges (about 1.5 instead of 3 square roots per interaction).
+  const bool shared_nodes = prepareSharedNodes(s, prepared);
   std::vector<Cell> cells(src.nodes.size());
+  // The far field runs the AVX2 polynomial form where the CPU has it, the scalar one otherwise.
+  const bool vector_far = simdAvailable();
+  std::vector<FarCoefs> coefs(vector_far ? cells.size() : 0);
   const auto ncell = static_cast<std::ptrdiff_t>(cells.size());
 #pragma omp parallel for schedule(dynamic, 16) num_threads(nthreads)
   for (std::ptrdiff_t c = 0; c < ncell; ++c) {
     const Node& n = src.nodes[static_cast<std::size_t>(c)];
     cellMoments(s, n.begin, n.end, cells[static_cast<std::size_t>(c)]);
+    if (vector_far) farCoefficients(cells[static_cast<std::size_t>(c)], coefs[static_cast<std::size_t>(c)]);
   }
 
   // Target groups: the leaves of an octree over the targets.
@@ -308,6 +454,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   {
     std::vector<std::uint32_t> stack, far, near;  // near: [begin, end) pairs in the tree order
     PointSoA gp, gu;
+    SharedNodeScratch scratch;
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t gi = 0; gi < ngroups; ++gi) {
       const Node& g = tgt.nodes[groups[static_cast<std::size_t>(gi)]];
@@ -361,12 +508,23 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       gu.x.assign(gp.size(), 0.0);
       gu.y.assign(gp.size(), 0.0);
       gu.z.assign(gp.size(), 0.0);
-      accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
-                              gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      if (shared_nodes) {
+        accumulateSegmentRangesShared(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(),
+                                      gp.z.data(), gp.size(), gu.x.data(), gu.y.data(), gu.z.data(), scratch);
+      } else {
+        accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
+                                gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      }
+      if (vector_far) {
+        farFieldAvx2(coefs.data(), far.data(), far.size(), gp.x.data(), gp.y.data(), gp.z.data(), gp.size(),
+                     gu.x.data(), gu.y.data(), gu.z.data());
+      }
       for (std::size_t k = 0; k < gp.size(); ++k) {
         const double p[3] = {gp.x[k], gp.y[k], gp.z[k]};
         double u[3] = {gu.x[k], gu.y[k], gu.z[k]};
-        for (std::uint32_t ci : far) farField(cells[ci], p, u);
+        if (!vector_far) {
+          for (std::uint32_t ci : far) farField(cells[ci], p, u);
+        }
         const std::uint32_t i = tgt.order[g.begin + k];
         out.x[i] = u[0];
         out.y[i] = u[1];

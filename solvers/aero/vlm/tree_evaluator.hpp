@@ -14,20 +14,27 @@ struct TreeOptions {
   // Opening parameter: a source cell of radius rho (centre to its farthest segment end point) is
   // taken as one multipole when rho < theta * (distance from the target group to the cell centre).
   // The truncation error of the octupole expansion falls as theta^4 (see tree_evaluator.cpp).
-  double theta = 0.3;  // -
-  // The multipoles are unregularized, so a cell is taken as one only when the nearest target is
-  // at least core_guard core radii (the cell's largest) outside it. Near a segment the Vatistas
-  // factor 1/sqrt(1 + (rc/h)^4) is 1 to within (1/core_guard)^4 / 2, but (the likely reason the
-  // guard must be large; measured below, not isolated) h is the distance to the
-  // segment's line, also beyond its ends: a target within rc of that line, at distance d, sees the
-  // regularized segment differ from the singular one by up to about rc/d of its contribution. On a
-  // curved tip vortex the next nodes of the same filament are such targets, so the guard must be
-  // large: on the 2e4-element rotor wake of the tests the error at theta 0.3 is 4.7e-4 with a
-  // guard of 10, 1.1e-4 with 20 and 6.2e-5 with 40 (of the largest induced speed).
-  double core_guard = 40.0;   // -
-  int leaf_segments = 64;     // segments per source leaf, at most (64: 15% faster than 32 on the rotor wake)
+  // 0.27 with leaves of 32: 6.1e-5 and 6.5e-5 of the largest speed on the 1.3e4- and 2e4-element
+  // rotor wakes (0.3 with leaves of 64: 8.3e-5 and 1.02e-4, over the bound), and the fastest of
+  // the settings that meet it there (docs/PERFORMANCE.md).
+  double theta = 0.27;  // -
+  // The multipoles are singular, so a cell is taken as one only when the nearest target is at
+  // least core_guard core radii (the cell's largest) outside it: the Vatistas factor
+  // 1/sqrt(1 + (rc/h)^4) is then 1 to within (1/core_guard)^4 / 2 and Lamb-Oseen's to
+  // exp(-core_guard^2). The kernels' cores act on the distance to the segment, not its line
+  // (biot_savart.hpp), so this holds past the segments' ends too, and the opening criterion, not
+  // the guard, sets the error: on the rotor wake the error is the same at guards 2, 4 and 10
+  // (8.3e-5 at theta 0.3); with the former line-distance core it was 3.3e-4 at 4 and needed 40.
+  double core_guard = 4.0;   // -
+  int leaf_segments = 32;     // segments per source leaf, at most
   int leaf_targets = 64;      // targets per target group, at most
   int threads = 0;            // OpenMP threads over target groups; <= 0: OpenMP default
+  // Below this many targets the evaluation is the direct kernel: building the trees, moments and
+  // end-point nodes is O(segments) and costs more than a short direct sum. On a 1.3e4-segment rotor
+  // wake (one thread) the tree took 64x the direct time at 42 targets, 8x at 129, 2x at 300, 1.2x
+  // at 1000 and 0.4x at 3000. The solver's right-hand side (collocation points) and load
+  // evaluations are such calls. 0: always the tree.
+  int min_targets = 1024;
   // Debug: after every evaluation, check this many targets (evenly spaced in the input order)
   // against direct summation and keep the result in lastCheck(). 0 switches the check off.
   int check_samples = 0;

@@ -3,11 +3,18 @@
 // revolution of the OLAF reference rotor (../shared/peers/olaf-rotor.md), with the direct kernel and
 // with the tree code, and the tree code against the direct kernel on 1e4 to 1e6-element rotor
 // wakes. Ends with RESULT lines.
+//
+// Usage: vlm_bench [--only kernel,ref-rotor,tree] [--skip-1e6]. The default runs every part (the
+// 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6 leaves out the 1e6 row,
+// and only the RESULT lines of the parts that ran are printed.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <cstring>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -135,15 +142,15 @@ struct TreeRow {
 };
 
 // Tree code against the direct kernel on a rotor wake of about n segments (3 blades, ns panels,
-// 4 revolutions of wake), targets at the wake nodes, both on `threads` threads. Above
+// `rows` node rows over `revolutions` revolutions of wake), targets at the wake nodes, both on `threads` threads. Above
 // `full_direct_limit` interactions the direct sum is timed on an evenly spaced sample of targets
 // and scaled to all of them, and the error is the sampled one.
-TreeRow treeAgainstDirect(int ns, int rows, int threads, double full_direct_limit) {
+TreeRow treeAgainstDirect(int ns, int rows, double revolutions, int threads, double full_direct_limit) {
   using namespace swashplate::vlm;
   TreeRow row;
   SegmentSoA s;
   PointSoA p, tree_u, direct_u;
-  swashplate::vlm::testing::helicalWake(3, ns, rows, 8.0 * std::numbers::pi / rows, 0.002, s, p);
+  swashplate::vlm::testing::helicalWake(3, ns, rows, 2.0 * std::numbers::pi * revolutions / rows, 0.002, s, p);
   row.segments = s.size();
   row.targets = p.size();
   TreeOptions o;
@@ -177,130 +184,179 @@ TreeRow treeAgainstDirect(int ns, int rows, int threads, double full_direct_limi
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   using namespace swashplate::vlm;
   // Line-buffered: the tree rows at 1e6 take minutes, and the lines before them should be visible.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  std::mt19937 rng(42);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  SegmentSoA s;
-  const std::size_t nseg = 4096, ntgt = 2048;
-  for (std::size_t k = 0; k < nseg; ++k) {
-    const double a[3] = {u(rng), u(rng), u(rng)};
-    const double b[3] = {a[0] + 0.1 * u(rng), a[1] + 0.1 * u(rng), a[2] + 0.1 * u(rng)};
-    s.push(a, b, u(rng), 1e-4);
-  }
-  PointSoA p, out;
-  for (std::size_t i = 0; i < ntgt; ++i) p.push(u(rng), u(rng), u(rng));
-  const double inter = static_cast<double>(nseg * ntgt);
-
-  const double peak1 = fmaPeakGflops(1);
-  const double peak2 = fmaPeakGflops(2);
-  const double sqrt_rate = sqrtDivThroughput(false);
-  const double div_rate = sqrtDivThroughput(true);
-  const double scalar = interactionsPerSecond([&] { inducedVelocityScalar(s, p, CoreModel::kVatistas, out); }, inter);
-  const double simd1 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, out, 1); }, inter);
-  const double simd2 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, out, 2); }, inter);
-  // A wake-like grid (64 x 64 nodes, 8064 segments, each node shared by up to 4): the kernel's
-  // shared-node path, targets at the nodes like a free-wake convection.
-  SegmentSoA grid;
-  PointSoA grid_targets;
-  for (int r = 0; r < 64; ++r) {
-    for (int j = 0; j < 64; ++j) {
-      const double a[3] = {0.05 * r, 0.05 * j, 0.01 * std::sin(0.2 * r)};
-      const double b1[3] = {0.05 * r, 0.05 * (j + 1), 0.01 * std::sin(0.2 * r)};
-      const double b2[3] = {0.05 * (r + 1), 0.05 * j, 0.01 * std::sin(0.2 * (r + 1))};
-      if (j < 63) grid.push(a, b1, u(rng), 1e-4);
-      if (r < 63) grid.push(a, b2, u(rng), 1e-4);
-      grid_targets.push(a[0], a[1], a[2]);
+  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "tree"};
+  std::set<std::string> parts = parts_known;
+  bool skip_1e6 = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--skip-1e6") == 0) {
+      skip_1e6 = true;
+    } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
+      parts.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string part; std::getline(list, part, ',');) {
+        if (parts_known.count(part) == 0) {
+          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, tree)\n",
+                       argv[i], part.c_str());
+          return 2;
+        }
+        parts.insert(part);
+      }
+    } else {
+      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,tree] "
+                           "[--skip-1e6])\n", argv[i]);
+      return 2;
     }
   }
-  const double grid_inter = static_cast<double>(grid.size() * grid_targets.size());
-  const double node1 = interactionsPerSecond(
-      [&] { inducedVelocitySimd(grid, grid_targets, CoreModel::kVatistas, out, 1); }, grid_inter);
-  const double node2 = interactionsPerSecond(
-      [&] { inducedVelocitySimd(grid, grid_targets, CoreModel::kVatistas, out, 2); }, grid_inter);
-  const double lo1 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kLambOseen, out, 1); }, inter);
-  // sqrt and divide share one unit; the kernel needs kSqrtDivPerInteraction of them per lane.
-  const double sqrtdiv_bound = 1.0 / (3.0 / sqrt_rate + 1.0 / div_rate);
-
-  std::printf("vlm_bench: %zu segments x %zu targets, Vatistas core\n", nseg, ntgt);
-  std::printf("%-28s %14s %10s %12s %14s\n", "kernel", "interact/s", "GFLOP/s", "of FMA peak", "of sqrt/div bnd");
-  auto row = [&](const char* name, double rate, int flops, double peak, int threads) {
-    std::printf("%-28s %14.4g %10.2f %11.1f%% %13.1f%%\n", name, rate, rate * flops * 1e-9,
-                100.0 * rate * flops * 1e-9 / peak, 100.0 * rate / (sqrtdiv_bound * threads));
-  };
-  row("scalar reference (1 thr)", scalar, kFlopsPerInteractionScalarVatistas, peak1, 1);
-  row("AVX2+FMA (1 thread)", simd1, kFlopsPerInteractionVatistas, peak1, 1);
-  row("AVX2+FMA (2 threads)", simd2, kFlopsPerInteractionVatistas, peak2, 2);
-  row("AVX2 Lamb-Oseen (1 thread)", lo1, kFlopsPerInteractionLambOseen, peak1, 1);
-  std::printf("%-28s %14.4g   (shared nodes: ~1.5 sqrt + 1 div per interaction)\n", "AVX2 wake grid (1 thread)", node1);
-  std::printf("%-28s %14.4g\n", "AVX2 wake grid (2 threads)", node2);
-  std::printf("flops/interaction: scalar %d, AVX2 Vatistas %d, AVX2 Lamb-Oseen %d (fma = 2, sqrt = div = 1)\n",
-              kFlopsPerInteractionScalarVatistas, kFlopsPerInteractionVatistas, kFlopsPerInteractionLambOseen);
-  std::printf("FMA peak: %.2f GFLOP/s (1 thread), %.2f GFLOP/s (2 threads)\n", peak1, peak2);
-  std::printf("sqrt %.3g/s, div %.3g/s (lanes, 4-wide, 1 thread); Vatistas needs 3 sqrt + 1 div per interaction "
-              "-> bound %.3g interactions/s per thread\n",
-              sqrt_rate, div_rate, sqrtdiv_bound);
-  std::printf("SIMD speedup %.2f, 2-thread scaling %.2f (FMA peak scaling %.2f: below 2 means the cores are shared)\n",
-              simd1 / scalar, simd2 / simd1, peak2 / peak1);
-
-  double thrust = 0.0, rotor_interactions = 0.0, unused = 0.0;
-  const double rev = olafRotorSecondsPerRev(2, nullptr, nullptr, &thrust, &rotor_interactions, &unused);
-  std::printf("OLAF reference rotor: %.3f s per developed revolution on 2 threads (OLAF direct 39.2 s, "
-              "%.1fx faster), %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
-              rev, 39.2 / rev, rotor_interactions, rotor_interactions / rev, thrust);
-  TreeOptions tree_options;
-  tree_options.threads = 2;
-  const TreeEvaluator rotor_tree(tree_options);
-  tree_options.check_samples = 500;
-  const TreeEvaluator rotor_check(tree_options);
-  double thrust_tree = 0.0, rotor_check_error = 0.0;
-  const double rev_tree =
-      olafRotorSecondsPerRev(2, &rotor_tree, &rotor_check, &thrust_tree, &rotor_interactions, &rotor_check_error);
-  std::printf("OLAF reference rotor, tree (theta %.2f): %.3f s per developed revolution on 2 threads (OLAF "
-              "particle tree 4.06 s), thrust %.1f N (direct %.1f N, %.2g relative), sampled max error %.3g of the "
-              "largest induced speed (500 targets, one step)\n",
-              tree_options.theta, rev_tree, thrust_tree, thrust, std::abs(thrust_tree - thrust) / std::abs(thrust),
-              rotor_check_error);
-
-  // Tree against direct on rotor wakes of 1e4, 1e5 and 1e6 segments (2 threads each). Up to 6e9
-  // interactions the direct sum runs over all targets; beyond, on a sample, scaled.
-  std::printf("%-10s %-9s %10s %10s %9s %12s  %s\n", "segments", "targets", "tree s", "direct s", "speedup",
-              "max rel err", "direct");
-  const int grids[3][2] = {{10, 159}, {20, 813}, {40, 4115}};
-  double speedup_1e4 = 0.0, speedup_1e5 = 0.0, error_1e5 = 0.0, speedup_1e6 = 0.0, error_1e6 = 0.0;
-  for (int g = 0; g < 3; ++g) {
-    const TreeRow r = treeAgainstDirect(grids[g][0], grids[g][1], 2, 6e9);
-    std::printf("%-10zu %-9zu %10.4g %10.4g %9.2f %12.3g  %s (%zu targets)\n", r.segments, r.targets, r.tree_s,
-                r.direct_s, r.direct_s / r.tree_s, r.max_rel_error,
-                r.direct_sampled ? "sampled, scaled" : "all targets", r.samples);
-    if (g == 0) speedup_1e4 = r.direct_s / r.tree_s;
-    if (g == 1) {
-      speedup_1e5 = r.direct_s / r.tree_s;
-      error_1e5 = r.max_rel_error;
+  const bool run_kernel = parts.count("kernel") > 0, run_rotor = parts.count("ref-rotor") > 0,
+             run_tree = parts.count("tree") > 0;
+  double scalar = 0.0, simd1 = 0.0, simd2 = 0.0, node1 = 0.0, peak1 = 0.0;
+  if (run_kernel) {
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    SegmentSoA s;
+    const std::size_t nseg = 4096, ntgt = 2048;
+    for (std::size_t k = 0; k < nseg; ++k) {
+      const double a[3] = {u(rng), u(rng), u(rng)};
+      const double b[3] = {a[0] + 0.1 * u(rng), a[1] + 0.1 * u(rng), a[2] + 0.1 * u(rng)};
+      s.push(a, b, u(rng), 1e-4);
     }
-    if (g == 2) {
-      speedup_1e6 = r.direct_s / r.tree_s;
-      error_1e6 = r.max_rel_error;
+    PointSoA p, out;
+    for (std::size_t i = 0; i < ntgt; ++i) p.push(u(rng), u(rng), u(rng));
+    const double inter = static_cast<double>(nseg * ntgt);
+
+    peak1 = fmaPeakGflops(1);
+    const double peak2 = fmaPeakGflops(2);
+    const double sqrt_rate = sqrtDivThroughput(false);
+    const double div_rate = sqrtDivThroughput(true);
+    scalar = interactionsPerSecond([&] { inducedVelocityScalar(s, p, CoreModel::kVatistas, out); }, inter);
+    simd1 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, out, 1); }, inter);
+    simd2 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, out, 2); }, inter);
+    // A wake-like grid (64 x 64 nodes, 8064 segments, each node shared by up to 4): the kernel's
+    // shared-node path, targets at the nodes like a free-wake convection.
+    SegmentSoA grid;
+    PointSoA grid_targets;
+    for (int r = 0; r < 64; ++r) {
+      for (int j = 0; j < 64; ++j) {
+        const double a[3] = {0.05 * r, 0.05 * j, 0.01 * std::sin(0.2 * r)};
+        const double b1[3] = {0.05 * r, 0.05 * (j + 1), 0.01 * std::sin(0.2 * r)};
+        const double b2[3] = {0.05 * (r + 1), 0.05 * j, 0.01 * std::sin(0.2 * (r + 1))};
+        if (j < 63) grid.push(a, b1, u(rng), 1e-4);
+        if (r < 63) grid.push(a, b2, u(rng), 1e-4);
+        grid_targets.push(a[0], a[1], a[2]);
+      }
+    }
+    const double grid_inter = static_cast<double>(grid.size() * grid_targets.size());
+    node1 = interactionsPerSecond(
+        [&] { inducedVelocitySimd(grid, grid_targets, CoreModel::kVatistas, out, 1); }, grid_inter);
+    const double node2 = interactionsPerSecond(
+        [&] { inducedVelocitySimd(grid, grid_targets, CoreModel::kVatistas, out, 2); }, grid_inter);
+    const double lo1 = interactionsPerSecond([&] { inducedVelocitySimd(s, p, CoreModel::kLambOseen, out, 1); }, inter);
+    // sqrt and divide share one unit; the kernel needs kSqrtDivPerInteraction of them per lane.
+    const double sqrtdiv_bound = 1.0 / (3.0 / sqrt_rate + 1.0 / div_rate);
+
+    std::printf("vlm_bench: %zu segments x %zu targets, Vatistas core\n", nseg, ntgt);
+    std::printf("%-28s %14s %10s %12s %14s\n", "kernel", "interact/s", "GFLOP/s", "of FMA peak", "of sqrt/div bnd");
+    auto row = [&](const char* name, double rate, int flops, double peak, int threads) {
+      std::printf("%-28s %14.4g %10.2f %11.1f%% %13.1f%%\n", name, rate, rate * flops * 1e-9,
+                  100.0 * rate * flops * 1e-9 / peak, 100.0 * rate / (sqrtdiv_bound * threads));
+    };
+    row("scalar reference (1 thr)", scalar, kFlopsPerInteractionScalarVatistas, peak1, 1);
+    row("AVX2+FMA (1 thread)", simd1, kFlopsPerInteractionVatistas, peak1, 1);
+    row("AVX2+FMA (2 threads)", simd2, kFlopsPerInteractionVatistas, peak2, 2);
+    row("AVX2 Lamb-Oseen (1 thread)", lo1, kFlopsPerInteractionLambOseen, peak1, 1);
+    std::printf("%-28s %14.4g   (shared nodes: ~1.5 sqrt + 1 div per interaction)\n", "AVX2 wake grid (1 thread)", node1);
+    std::printf("%-28s %14.4g\n", "AVX2 wake grid (2 threads)", node2);
+    std::printf("flops/interaction: scalar %d, AVX2 Vatistas %d, AVX2 Lamb-Oseen %d (fma = 2, sqrt = div = 1)\n",
+                kFlopsPerInteractionScalarVatistas, kFlopsPerInteractionVatistas, kFlopsPerInteractionLambOseen);
+    std::printf("FMA peak: %.2f GFLOP/s (1 thread), %.2f GFLOP/s (2 threads)\n", peak1, peak2);
+    std::printf("sqrt %.3g/s, div %.3g/s (lanes, 4-wide, 1 thread); Vatistas needs 3 sqrt + 1 div per interaction "
+                "-> bound %.3g interactions/s per thread\n",
+                sqrt_rate, div_rate, sqrtdiv_bound);
+    std::printf("SIMD speedup %.2f, 2-thread scaling %.2f (FMA peak scaling %.2f: below 2 means the cores are shared)\n",
+                simd1 / scalar, simd2 / simd1, peak2 / peak1);
+  }
+
+  double rev = 0.0, rev_tree = 0.0;
+  if (run_rotor) {
+    double thrust = 0.0, rotor_interactions = 0.0, unused = 0.0;
+    rev = olafRotorSecondsPerRev(2, nullptr, nullptr, &thrust, &rotor_interactions, &unused);
+    std::printf("OLAF reference rotor: %.3f s per developed revolution on 2 threads (OLAF direct 39.2 s, "
+                "%.1fx faster), %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
+                rev, 39.2 / rev, rotor_interactions, rotor_interactions / rev, thrust);
+    TreeOptions tree_options;
+    tree_options.threads = 2;
+    const TreeEvaluator rotor_tree(tree_options);
+    tree_options.check_samples = 500;
+    const TreeEvaluator rotor_check(tree_options);
+    double thrust_tree = 0.0, rotor_check_error = 0.0;
+    rev_tree =
+        olafRotorSecondsPerRev(2, &rotor_tree, &rotor_check, &thrust_tree, &rotor_interactions, &rotor_check_error);
+    std::printf("OLAF reference rotor, tree (theta %.2f, guard %.0f): %.3f s per developed revolution on 2 threads "
+                "(OLAF particle tree 4.06 s), tree/direct %.3f, thrust %.1f N (direct %.1f N, %.2g relative), "
+                "sampled max error %.3g of the largest induced speed (500 targets, one step)\n",
+                tree_options.theta, tree_options.core_guard, rev_tree, rev_tree / rev, thrust_tree, thrust,
+                std::abs(thrust_tree - thrust) / std::abs(thrust), rotor_check_error);
+  }
+
+  // Tree against direct on rotor wakes of 1e4, 2e4, 1e5 and 1e6 segments (2 threads each). Up to
+  // 6e9 interactions the direct sum runs over all targets; beyond, on a sample, scaled.
+  double speedup[4] = {}, error[4] = {};
+  bool ran[4] = {};
+  if (run_tree) {
+    std::printf("%-10s %-9s %10s %10s %9s %12s  %s\n", "segments", "targets", "tree s", "direct s", "speedup",
+                "max rel err", "direct");
+    // {spanwise panels, node rows, revolutions}: 4 revolutions of wake, except the 2e4 row, the
+    // wake of the vlm_tree_error validation (14 panels, 230 rows at 5 degrees).
+    const double grids[4][3] = {{10, 159, 4}, {14, 230, 230.0 * 5.0 / 360.0}, {20, 813, 4}, {40, 4115, 4}};
+    for (int g = 0; g < 4; ++g) {
+      if (g == 3 && skip_1e6) continue;
+      const TreeRow r = treeAgainstDirect(static_cast<int>(grids[g][0]), static_cast<int>(grids[g][1]),
+                                          grids[g][2], 2, 6e9);
+      std::printf("%-10zu %-9zu %10.4g %10.4g %9.2f %12.3g  %s (%zu targets)\n", r.segments, r.targets, r.tree_s,
+                  r.direct_s, r.direct_s / r.tree_s, r.max_rel_error,
+                  r.direct_sampled ? "sampled, scaled" : "all targets", r.samples);
+      speedup[g] = r.direct_s / r.tree_s;
+      error[g] = r.max_rel_error;
+      ran[g] = true;
     }
   }
 
   // Extra figures first; the lines asked for come last, in their fixed order.
-  std::printf("RESULT vlm_simd_grid_interactions_per_s=%.4g\n", node1);
-  std::printf("RESULT vlm_scalar_interactions_per_s=%.4g\n", scalar);
-  std::printf("RESULT vlm_simd_interactions_per_s=%.4g\n", simd1);
-  std::printf("RESULT vlm_simd_2threads_interactions_per_s=%.4g\n", simd2);
-  std::printf("RESULT fma_peak_gflops=%.4g\n", peak1);
-  std::printf("RESULT vlm_olaf_rotor_s_per_rev=%.4g\n", rev);
-  std::printf("RESULT vlm_tree_speedup_1e4=%.3f\n", speedup_1e4);
-  std::printf("RESULT vlm_tree_speedup_1e6=%.3f\n", speedup_1e6);
-  std::printf("RESULT vlm_tree_max_rel_error_1e6=%.3g\n", error_1e6);
-  std::printf("RESULT vlm_simd_speedup=%.3f\n", simd1 / scalar);
-  std::printf("RESULT vlm_thread_scaling=%.3f\n", simd2 / simd1);
-  std::printf("RESULT vlm_tree_speedup_1e5=%.3f\n", speedup_1e5);
-  std::printf("RESULT vlm_tree_max_rel_error_1e5=%.3g\n", error_1e5);
-  std::printf("RESULT vlm_ref_rotor_s_per_rev_direct=%.4g\n", rev);
-  std::printf("RESULT vlm_ref_rotor_s_per_rev_tree=%.4g\n", rev_tree);
+  if (run_kernel) {
+    std::printf("RESULT vlm_simd_grid_interactions_per_s=%.4g\n", node1);
+    std::printf("RESULT vlm_scalar_interactions_per_s=%.4g\n", scalar);
+    std::printf("RESULT vlm_simd_interactions_per_s=%.4g\n", simd1);
+    std::printf("RESULT vlm_simd_2threads_interactions_per_s=%.4g\n", simd2);
+    std::printf("RESULT fma_peak_gflops=%.4g\n", peak1);
+  }
+  if (run_rotor) {
+    std::printf("RESULT vlm_olaf_rotor_s_per_rev=%.4g\n", rev);
+    std::printf("RESULT vlm_ref_rotor_tree_over_direct=%.3f\n", rev_tree / rev);
+  }
+  if (ran[0]) std::printf("RESULT vlm_tree_speedup_1e4=%.3f\n", speedup[0]);
+  if (ran[1]) {
+    std::printf("RESULT vlm_tree_speedup_2e4=%.3f\n", speedup[1]);
+    std::printf("RESULT vlm_tree_max_rel_error_2e4=%.3g\n", error[1]);
+  }
+  if (ran[3]) {
+    std::printf("RESULT vlm_tree_speedup_1e6=%.3f\n", speedup[3]);
+    std::printf("RESULT vlm_tree_max_rel_error_1e6=%.3g\n", error[3]);
+  }
+  if (run_kernel) {
+    std::printf("RESULT vlm_simd_speedup=%.3f\n", simd1 / scalar);
+    std::printf("RESULT vlm_thread_scaling=%.3f\n", simd2 / simd1);
+  }
+  if (ran[2]) {
+    std::printf("RESULT vlm_tree_speedup_1e5=%.3f\n", speedup[2]);
+    std::printf("RESULT vlm_tree_max_rel_error_1e5=%.3g\n", error[2]);
+  }
+  if (run_rotor) {
+    std::printf("RESULT vlm_ref_rotor_s_per_rev_direct=%.4g\n", rev);
+    std::printf("RESULT vlm_ref_rotor_s_per_rev_tree=%.4g\n", rev_tree);
+  }
   return 0;
 }

@@ -50,6 +50,7 @@ TEST(TreeEvaluator, RandomSegmentsMatchDirectSummationAndConvergeWithTheta) {
   double previous = 0.0;
   for (double theta : {0.6, 0.3, 0.15}) {
     TreeOptions o;
+    o.min_targets = 0;  // the tree even for few targets
     o.theta = theta;
     TreeEvaluator t(o);
     t.evaluate(s, p, CoreModel::kVatistas, tree);
@@ -87,6 +88,7 @@ TEST(TreeEvaluator, ThetaToZeroGivesTheDirectSumToRoundOff) {
   helicalWake(2, 6, 60, 0.1, 0.02, s, p);
   inducedVelocitySimd(s, p, CoreModel::kVatistas, direct);
   TreeOptions o;
+  o.min_targets = 0;  // the tree even for few targets
   o.theta = 1e-9;
   o.leaf_segments = 4;
   TreeEvaluator t(o);
@@ -102,6 +104,7 @@ TEST(TreeEvaluator, SampledCheckReportsTheErrorAgainstDirectSummation) {
   PointSoA p, direct, tree;
   randomSegments(3000, 0.002, s, p);
   TreeOptions o;
+  o.min_targets = 0;  // the tree even for few targets
   o.theta = 0.6;
   o.check_samples = static_cast<int>(p.size());  // every target: the check must equal the truth
   TreeEvaluator t(o);
@@ -126,6 +129,7 @@ TEST(TreeEvaluator, FarFieldOfOneSegmentIsItsMultipoleExpansion) {
   p.push(4.0, -3.0, 2.5);
   inducedVelocitySimd(s, p, CoreModel::kVatistas, direct);
   TreeOptions o;
+  o.min_targets = 0;  // the tree even for few targets
   o.leaf_segments = 8;
   TreeEvaluator t(o);
   t.evaluate(s, p, CoreModel::kVatistas, tree);
@@ -159,6 +163,9 @@ TEST(TreeEvaluator, RejectsBadOptionsNamingTheField) {
   o = {};
   o.check_samples = -1;
   EXPECT_NE(message(o).find("check_samples"), std::string::npos);
+  o = {};
+  o.min_targets = -1;
+  EXPECT_NE(message(o).find("min_targets"), std::string::npos);
 }
 
 TEST(TreeEvaluator, EmptyInputsGiveZeroVelocities) {
@@ -204,6 +211,7 @@ TEST(TreeEvaluator, FarFieldMatchesTheRegularizedSumWhateverTheGuard) {
     inducedVelocitySimd(s, *p, CoreModel::kVatistas, direct);
     for (double guard : {2.0, 4.0, 10.0, 40.0}) {
       TreeOptions o;
+      o.min_targets = 0;  // the tree even for few targets
       o.core_guard = guard;
       o.theta = 0.2;  // a lone strong filament: theta 0.3 leaves 2.8e-4 (truncation, any guard)
       o.leaf_segments = 8;
