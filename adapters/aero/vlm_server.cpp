@@ -69,7 +69,7 @@ class VlmServer final : public runtime::Server {
     if (cfg.prescribed_start() && cfg.wake() == casefile::VLM_PRESCRIBED_WAKE)
       fail("vlm_aero.prescribed_start applies to VLM_FREE_WAKE only (the wake is prescribed throughout)");
     if (cfg.tree() && !(cfg.tree_theta() >= 0.0 && cfg.tree_theta() < 1.0))
-      fail(fmt::format("vlm_aero.tree_theta must be in [0, 1) (0: default 0.3), found {}", cfg.tree_theta()));
+      fail(fmt::format("vlm_aero.tree_theta must be in [0, 1) (0: default 0.27), found {}", cfg.tree_theta()));
 
     const casefile::FlightCondition& flight = c.flight();
     vlm::SolverOptions options;

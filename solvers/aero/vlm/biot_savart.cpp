@@ -84,10 +84,12 @@ template <CoreModel kModel>
   // in the denominator, and no 0/0 on the line's extension). Times the core factor
   // cs / sqrt(cs^2 + rc^4 |r0|^4) (Vatistas) or (1 - exp(-cs / (rc^2 |r0|^2))) (Lamb-Oseen), the
   // |c|^2 = cs of the first form cancels: numer / (|r1| |r2| den) with
-  const bool outside = ex > 0.0;
+  // Selected arithmetically (w is 0 or 1, both forms finite: exact), not by a branch that random
+  // segments would mispredict.
+  const double w = ex > 0.0 ? 1.0 : 0.0;
   const double dot12 = r1x * r2x + r1y * r2y + r1z * r2z;
-  const double numer = outside ? (n1 + n2) * cs : (d1 * n2 - d2 * n1);
-  const double den = outside ? n1 * n2 + dot12 : 1.0;
+  const double numer = w * ((n1 + n2) * cs) + (1.0 - w) * (d1 * n2 - d2 * n1);
+  const double den = w * (n1 * n2 + dot12) + (1.0 - w);
   double scale = 0.0;
   if constexpr (kModel == CoreModel::kVatistas) {
     // Vatistas n = 2 on h_s: |c|^2 -> sqrt(cs^2 + rc^4 |r0|^4).
@@ -158,22 +160,7 @@ void prepareSegmentsAvx2(const SegmentSoA& s, CoreModel model, PreparedSegments&
 void accumulateRangesAvx2(const PreparedSegments& pre, const std::uint32_t* ranges, std::size_t range_count,
                           const double* px, const double* py, const double* pz, std::size_t n, double* ux,
                           double* uy, double* uz);
-bool prepareSharedNodesAvx2(const SegmentSoA& s, PreparedSegments& pre);
-void accumulateRangesSharedAvx2(const PreparedSegments& pre, const std::uint32_t* ranges, std::size_t range_count,
-                                const double* px, const double* py, const double* pz, std::size_t n, double* ux,
-                                double* uy, double* uz, SharedNodeScratch& scratch);
 }  // namespace detail
-
-bool prepareSharedNodes(const SegmentSoA& segments, PreparedSegments& prepared) {
-  return simdAvailable() && detail::prepareSharedNodesAvx2(segments, prepared);
-}
-
-void accumulateSegmentRangesShared(const PreparedSegments& prepared, const std::uint32_t* ranges,
-                                   std::size_t range_count, const double* px, const double* py, const double* pz,
-                                   std::size_t n, double* ux, double* uy, double* uz, SharedNodeScratch& scratch) {
-  if (n == 0) return;
-  detail::accumulateRangesSharedAvx2(prepared, ranges, range_count, px, py, pz, n, ux, uy, uz, scratch);
-}
 
 PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model) {
   PreparedSegments pre;

@@ -81,16 +81,10 @@ struct PreparedSegments {
   std::vector<double> ax, ay, az, r0x, r0y, r0z, core, g;
   CoreModel model = CoreModel::kVatistas;
   const SegmentSoA* source = nullptr;  // the segments themselves (scalar fallback); must outlive this
-  // Shared end points (prepareSharedNodes): the unique nodes and each segment's two node indices.
-  std::vector<double> nx, ny, nz;
-  std::vector<std::int32_t> node1, node2;
   std::size_t size() const { return g.size(); }
 };
 PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model);
-// Finds the segments' shared end points (bit-identical, sorted once) for
-// accumulateSegmentRangesShared; false (and nothing kept) when they share too few (at least 0.8
-// unique nodes per segment) or the CPU lacks AVX2.
-bool prepareSharedNodes(const SegmentSoA& segments, PreparedSegments& prepared);
+
 
 // Adds to (ux, uy, uz)[i] the velocity the segments [ranges[2m], ranges[2m+1]), m < range_count,
 // induce at the n targets (px, py, pz)[i]. One thread, the independent-segment kernel (the
@@ -99,20 +93,6 @@ bool prepareSharedNodes(const SegmentSoA& segments, PreparedSegments& prepared);
 void accumulateSegmentRanges(const PreparedSegments& prepared, const std::uint32_t* ranges, std::size_t range_count,
                              const double* px, const double* py, const double* pz, std::size_t n, double* ux,
                              double* uy, double* uz);
-
-// Per-thread scratch of accumulateSegmentRangesShared (kept between calls to save allocations).
-struct SharedNodeScratch {
-  std::vector<std::int32_t> slot;          // per node: its local index, -1 when not in the call
-  std::vector<std::int32_t> local1, local2;  // per segment of the ranges: local end-point indices
-  std::vector<std::int32_t> nodes;         // local index -> node
-  std::vector<double> lx, ly, lz, norms;   // local node coordinates; |p - node| of 4 targets
-};
-// accumulateSegmentRanges on the shared-node path (prepareSharedNodes must have returned true):
-// per block of 4 targets |p - node| is computed once per node of the ranges, so an interaction
-// costs about 1.5 square roots + 1 divide instead of 3 + 1. Same numbers to rounding.
-void accumulateSegmentRangesShared(const PreparedSegments& prepared, const std::uint32_t* ranges,
-                                   std::size_t range_count, const double* px, const double* py, const double* pz,
-                                   std::size_t n, double* ux, double* uy, double* uz, SharedNodeScratch& scratch);
 
 // True when the running CPU can execute the AVX2/FMA translation unit.
 bool simdAvailable();

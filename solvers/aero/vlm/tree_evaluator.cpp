@@ -425,10 +425,10 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     s.push(a, b, segments.gamma[k], segments.core2[k]);
   }
   // Prepared once: the near field of every group runs on ranges of these, no copies.
-  PreparedSegments prepared = prepareSegments(s, model);
-  // Wake grids share their end points: the near field then computes |p - node| once per node of
-  // a group's near ranges (about 1.5 instead of 3 square roots per interaction).
-  const bool shared_nodes = prepareSharedNodes(s, prepared);
+  // The near field runs the independent-segment kernel: a shared-node variant (|p - node| once per
+  // node of a group's near ranges) was measured 13% slower in CPU time on the rotor wake, its
+  // per-group node numbering and the end-point sort costing more than the square roots it saved.
+  const PreparedSegments prepared = prepareSegments(s, model);
   std::vector<Cell> cells(src.nodes.size());
   // The far field runs the AVX2 polynomial form where the CPU has it, the scalar one otherwise.
   const bool vector_far = simdAvailable();
@@ -454,7 +454,6 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   {
     std::vector<std::uint32_t> stack, far, near;  // near: [begin, end) pairs in the tree order
     PointSoA gp, gu;
-    SharedNodeScratch scratch;
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t gi = 0; gi < ngroups; ++gi) {
       const Node& g = tgt.nodes[groups[static_cast<std::size_t>(gi)]];
@@ -508,13 +507,8 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       gu.x.assign(gp.size(), 0.0);
       gu.y.assign(gp.size(), 0.0);
       gu.z.assign(gp.size(), 0.0);
-      if (shared_nodes) {
-        accumulateSegmentRangesShared(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(),
-                                      gp.z.data(), gp.size(), gu.x.data(), gu.y.data(), gu.z.data(), scratch);
-      } else {
-        accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
-                                gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
-      }
+      accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
+                              gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
       if (vector_far) {
         farFieldAvx2(coefs.data(), far.data(), far.size(), gp.x.data(), gp.y.data(), gp.z.data(), gp.size(),
                      gu.x.data(), gu.y.data(), gu.z.data());

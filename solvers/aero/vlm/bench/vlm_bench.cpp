@@ -4,10 +4,13 @@
 // with the tree code, and the tree code against the direct kernel on 1e4 to 1e6-element rotor
 // wakes. Ends with RESULT lines.
 //
-// Usage: vlm_bench [--only kernel,ref-rotor,tree] [--skip-1e6]. The default runs every part (the
-// 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6 leaves out the 1e6 row,
-// and only the RESULT lines of the parts that ran are printed.
+// Usage: vlm_bench [--only kernel,ref-rotor,tree,sweep] [--skip-1e6]. The default runs kernel,
+// ref-rotor and tree (the 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6
+// leaves out the 1e6 row, and only the RESULT lines of the parts that ran are printed. `sweep`
+// (development, not in the default) runs the tree's theta / core guard / leaf settings on the
+// reference rotor's wake (1.3e4 segments, one thread) against the direct kernel.
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -34,6 +37,15 @@ using swashplate::vlm::SegmentSoA;
 using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// CPU time of the whole process (all threads), s. On a shared machine the wall time of a phase
+// follows the other users' load; its CPU time is the work done, so ratios of CPU times compare two
+// phases of one run that the load met differently.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 template <class F>
 double interactionsPerSecond(F&& run, double interactions) {
@@ -72,7 +84,7 @@ class CountingEvaluator final : public swashplate::vlm::VelocityEvaluator {
 // tree with the sampled error check on, whose result lands in *check_error.
 double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvaluator* tree,
                               const swashplate::vlm::TreeEvaluator* check, double* thrust, double* interactions,
-                              double* check_error) {
+                              double* check_error, double* cpu_seconds) {
   using namespace swashplate::vlm;
   const int nb = 3, ns = 14;
   const double r_tip = 4.91, r_hub = 0.5, chord = 0.27, omega = 9.781;
@@ -117,9 +129,11 @@ double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvalua
   int n = 0;
   for (; n < 144; ++n) solver.step(kin(n), wind, dt);  // two revolutions: the wake reaches full length
   const auto t0 = Clock::now();
+  const double c0 = processCpuSeconds();
   counter.interactions = 0.0;
   for (; n < 216; ++n) solver.step(kin(n), wind, dt);
   const double t = seconds(t0, Clock::now());
+  *cpu_seconds = processCpuSeconds() - c0;
   double fz = 0.0;
   for (int b = 0; b < nb; ++b) {
     for (const auto& l : solver.loads(static_cast<std::size_t>(b))) fz += l.force.z();
@@ -182,14 +196,53 @@ TreeRow treeAgainstDirect(int ns, int rows, double revolutions, int threads, dou
   return row;
 }
 
+// The tree's settings on the rotor-sized wake of helicalWake(3, 14, 145, 5 deg): error, work and
+// time against the direct kernel, one thread, best of two evaluations each.
+void treeSweep() {
+  using namespace swashplate::vlm;
+  SegmentSoA s;
+  PointSoA p, direct, tree;
+  swashplate::vlm::testing::helicalWake(3, 14, 145, 5.0 * std::numbers::pi / 180.0, 0.005, s, p);
+  auto t0 = Clock::now();
+  inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 1);
+  const double direct_s = seconds(t0, Clock::now());
+  std::printf("tree sweep: %zu segments, %zu targets, direct %.3f s (1 thread)\n", s.size(), p.size(), direct_s);
+  struct Setting {
+    double theta, guard;
+    int leaf_segments, leaf_targets;
+  };
+  const Setting settings[] = {{0.3, 40, 64, 64}, {0.3, 10, 64, 64}, {0.3, 4, 64, 64}, {0.3, 2, 64, 64},
+                              {0.27, 4, 32, 64}, {0.27, 4, 32, 32}, {0.25, 4, 32, 64}};
+  for (const Setting& g : settings) {
+    TreeOptions o;
+    o.theta = g.theta;
+    o.core_guard = g.guard;
+    o.leaf_segments = g.leaf_segments;
+    o.leaf_targets = g.leaf_targets;
+    o.threads = 1;
+    const TreeEvaluator t(o);
+    double best = 1e30;
+    for (int rep = 0; rep < 2; ++rep) {
+      t0 = Clock::now();
+      t.evaluate(s, p, CoreModel::kVatistas, tree);
+      best = std::min(best, seconds(t0, Clock::now()));
+    }
+    const double e = checkAgainstDirect(s, p, CoreModel::kVatistas, tree, p.size(), 1).max_rel_error;
+    std::printf("theta %.2f guard %4.0f leaves %2d/%2d: max rel error %.3g, near %.3g, far %.3g, %.3f s, "
+                "tree/direct %.3f\n",
+                g.theta, g.guard, g.leaf_segments, g.leaf_targets, e, t.lastNearInteractions(),
+                t.lastFarInteractions(), best, best / direct_s);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace swashplate::vlm;
   // Line-buffered: the tree rows at 1e6 take minutes, and the lines before them should be visible.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "tree"};
-  std::set<std::string> parts = parts_known;
+  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "tree", "sweep"};
+  std::set<std::string> parts = {"kernel", "ref-rotor", "tree"};
   bool skip_1e6 = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--skip-1e6") == 0) {
@@ -199,20 +252,21 @@ int main(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string part; std::getline(list, part, ',');) {
         if (parts_known.count(part) == 0) {
-          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, tree)\n",
+          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, tree, sweep)\n",
                        argv[i], part.c_str());
           return 2;
         }
         parts.insert(part);
       }
     } else {
-      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,tree] "
+      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,tree,sweep] "
                            "[--skip-1e6])\n", argv[i]);
       return 2;
     }
   }
   const bool run_kernel = parts.count("kernel") > 0, run_rotor = parts.count("ref-rotor") > 0,
              run_tree = parts.count("tree") > 0;
+  if (parts.count("sweep") > 0) treeSweep();
   double scalar = 0.0, simd1 = 0.0, simd2 = 0.0, node1 = 0.0, peak1 = 0.0;
   if (run_kernel) {
     std::mt19937 rng(42);
@@ -280,26 +334,28 @@ int main(int argc, char** argv) {
                 simd1 / scalar, simd2 / simd1, peak2 / peak1);
   }
 
-  double rev = 0.0, rev_tree = 0.0;
+  double rev = 0.0, rev_tree = 0.0, rev_cpu_ratio = 0.0;
   if (run_rotor) {
-    double thrust = 0.0, rotor_interactions = 0.0, unused = 0.0;
-    rev = olafRotorSecondsPerRev(2, nullptr, nullptr, &thrust, &rotor_interactions, &unused);
+    double thrust = 0.0, rotor_interactions = 0.0, unused = 0.0, cpu_direct = 0.0, cpu_tree = 0.0;
+    rev = olafRotorSecondsPerRev(2, nullptr, nullptr, &thrust, &rotor_interactions, &unused, &cpu_direct);
     std::printf("OLAF reference rotor: %.3f s per developed revolution on 2 threads (OLAF direct 39.2 s, "
-                "%.1fx faster), %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
-                rev, 39.2 / rev, rotor_interactions, rotor_interactions / rev, thrust);
+                "%.1fx faster), CPU %.3f s, %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
+                rev, 39.2 / rev, cpu_direct, rotor_interactions, rotor_interactions / rev, thrust);
     TreeOptions tree_options;
     tree_options.threads = 2;
     const TreeEvaluator rotor_tree(tree_options);
     tree_options.check_samples = 500;
     const TreeEvaluator rotor_check(tree_options);
     double thrust_tree = 0.0, rotor_check_error = 0.0;
-    rev_tree =
-        olafRotorSecondsPerRev(2, &rotor_tree, &rotor_check, &thrust_tree, &rotor_interactions, &rotor_check_error);
+    rev_tree = olafRotorSecondsPerRev(2, &rotor_tree, &rotor_check, &thrust_tree, &rotor_interactions,
+                                      &rotor_check_error, &cpu_tree);
+    rev_cpu_ratio = cpu_tree / cpu_direct;
     std::printf("OLAF reference rotor, tree (theta %.2f, guard %.0f): %.3f s per developed revolution on 2 threads "
-                "(OLAF particle tree 4.06 s), tree/direct %.3f, thrust %.1f N (direct %.1f N, %.2g relative), "
-                "sampled max error %.3g of the largest induced speed (500 targets, one step)\n",
-                tree_options.theta, tree_options.core_guard, rev_tree, rev_tree / rev, thrust_tree, thrust,
-                std::abs(thrust_tree - thrust) / std::abs(thrust), rotor_check_error);
+                "(OLAF particle tree 4.06 s), CPU %.3f s, tree/direct %.3f (wall) %.3f (CPU), thrust %.1f N "
+                "(direct %.1f N, %.2g relative), sampled max error %.3g of the largest induced speed (500 "
+                "targets, one step)\n",
+                tree_options.theta, tree_options.core_guard, rev_tree, cpu_tree, rev_tree / rev, rev_cpu_ratio,
+                thrust_tree, thrust, std::abs(thrust_tree - thrust) / std::abs(thrust), rotor_check_error);
   }
 
   // Tree against direct on rotor wakes of 1e4, 2e4, 1e5 and 1e6 segments (2 threads each). Up to
@@ -336,6 +392,7 @@ int main(int argc, char** argv) {
   if (run_rotor) {
     std::printf("RESULT vlm_olaf_rotor_s_per_rev=%.4g\n", rev);
     std::printf("RESULT vlm_ref_rotor_tree_over_direct=%.3f\n", rev_tree / rev);
+    std::printf("RESULT vlm_ref_rotor_tree_over_direct_cpu=%.3f\n", rev_cpu_ratio);
   }
   if (ran[0]) std::printf("RESULT vlm_tree_speedup_1e4=%.3f\n", speedup[0]);
   if (ran[1]) {
