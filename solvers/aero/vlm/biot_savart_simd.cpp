@@ -112,6 +112,25 @@ inline __m256d kernelScale(__m256d r1x, __m256d r1y, __m256d r1z, __m256d r2x, _
   }
 }
 
+// The common tail of both paths: r0, r1 = p - a, r2 = p - b and |r1|, |r2| of 4 targets given,
+// adds segment k's velocity to (ux, uy, uz).
+template <CoreModel kModel>
+inline void addSegment(const SegmentPre& s, std::size_t k, __m256d r0x, __m256d r0y, __m256d r0z, __m256d r1x,
+                       __m256d r1y, __m256d r1z, __m256d r2x, __m256d r2y, __m256d r2z, __m256d n1, __m256d n2,
+                       __m256d& ux, __m256d& uy, __m256d& uz) {
+  const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
+  const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
+  const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
+  const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
+  const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
+  const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
+  const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
+                                            _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
+  ux = _mm256_fmadd_pd(scale, cx, ux);
+  uy = _mm256_fmadd_pd(scale, cy, uy);
+  uz = _mm256_fmadd_pd(scale, cz, uz);
+}
+
 // Adds the velocity of segments [k0, k1) at 4 targets to (ox, oy, oz).
 template <CoreModel kModel>
 inline void block(const SegmentPre& s, std::size_t k0, std::size_t k1, const double* px, const double* py,
@@ -132,21 +151,10 @@ inline void block(const SegmentPre& s, std::size_t k0, std::size_t k1, const dou
     const __m256d r2x = _mm256_sub_pd(r1x, r0x);
     const __m256d r2y = _mm256_sub_pd(r1y, r0y);
     const __m256d r2z = _mm256_sub_pd(r1z, r0z);
-    const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
-    const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
-    const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
-    const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
     const __m256d r1s = _mm256_fmadd_pd(r1z, r1z, _mm256_fmadd_pd(r1y, r1y, _mm256_mul_pd(r1x, r1x)));
     const __m256d r2s = _mm256_fmadd_pd(r2z, r2z, _mm256_fmadd_pd(r2y, r2y, _mm256_mul_pd(r2x, r2x)));
-    const __m256d n1 = _mm256_sqrt_pd(r1s);
-    const __m256d n2 = _mm256_sqrt_pd(r2s);
-    const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
-    const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
-    const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
-                                              _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
-    ux = _mm256_fmadd_pd(scale, cx, ux);
-    uy = _mm256_fmadd_pd(scale, cy, uy);
-    uz = _mm256_fmadd_pd(scale, cz, uz);
+    addSegment<kModel>(s, k, r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z, _mm256_sqrt_pd(r1s), _mm256_sqrt_pd(r2s),
+                       ux, uy, uz);
   }
   _mm256_storeu_pd(ox, ux);
   _mm256_storeu_pd(oy, uy);
@@ -255,19 +263,8 @@ inline void nodeSegment(const SegmentPre& s, std::size_t k, __m256d x, __m256d y
   const __m256d r2x = _mm256_sub_pd(x, _mm256_broadcast_sd(bx));
   const __m256d r2y = _mm256_sub_pd(y, _mm256_broadcast_sd(by));
   const __m256d r2z = _mm256_sub_pd(z, _mm256_broadcast_sd(bz));
-  const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
-  const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
-  const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
-  const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
-  const __m256d n1 = _mm256_loadu_pd(norm1);
-  const __m256d n2 = _mm256_loadu_pd(norm2);
-  const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
-  const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
-  const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
-                                            _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
-  ux = _mm256_fmadd_pd(scale, cx, ux);
-  uy = _mm256_fmadd_pd(scale, cy, uy);
-  uz = _mm256_fmadd_pd(scale, cz, uz);
+  addSegment<kModel>(s, k, r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z, _mm256_loadu_pd(norm1),
+                     _mm256_loadu_pd(norm2), ux, uy, uz);
 }
 
 template <CoreModel kModel>

@@ -21,16 +21,23 @@
 // Regularization. The multipoles are the singular kernel. Cores are small against the distances
 // at which a cell is accepted (the opening criterion keeps every accepted cell core_guard core
 // radii from the nearest target), where the Vatistas factor 1/sqrt(1 + (rc/h)^4) is 1 to within
-// (1/core_guard)^4/2 and Lamb-Oseen's 1 - exp(-h^2/rc^2) to within exp(-core_guard^2). Everything
-// nearer goes through the direct kernel (inducedVelocitySimd) with the segments' own cores, so the
-// near field is regularized exactly as without the tree.
+// (1/core_guard)^4/2 and Lamb-Oseen's 1 - exp(-h^2/rc^2) to within exp(-core_guard^2). h is the
+// distance to the segment (biot_savart.hpp), so this holds for targets near a segment's line
+// extension too; with the former line-distance core it did not, and the guard had to be 40.
+// Everything nearer goes through the direct kernel with the segments' own cores, so the near
+// field is regularized exactly as without the tree.
+//
+// Vectorization. The far field of a cell is rewritten as one polynomial in R and 1/r^2 per
+// output (farCoefficients, 108 coefficients), evaluated for 4 targets per AVX2 register
+// (farFieldAvx2); farField is the scalar form for CPUs without AVX2.
 //
 // Parallelism. The targets get their own octree; each leaf (a group of nearby targets) walks the
 // source tree once, with the criterion applied to its bounding sphere, and collects a far list of
 // cells and a near list of segment ranges (the segments are in tree order, so a leaf is a range
 // and neighbouring leaves merge). The groups are shared among the OpenMP threads; each group's
 // near field runs the vectorized kernel on those ranges on one thread, with the segments prepared
-// once per evaluation (gathering them per group cost 4x the direct sum on a rotor wake).
+// once per evaluation (gathering them per group cost 4x the direct sum on a rotor wake). Fewer
+// than min_targets targets skip all this for the direct kernel.
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 
 #include <immintrin.h>
@@ -253,6 +260,12 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
 
 [[gnu::target("avx2,fma")]] inline __m256d broadcastAvx2(const double* c, int q) { return _mm256_broadcast_sd(c + q); }
 
+// acc + sum over t < n of c[q + t] v[t].
+[[gnu::target("avx2,fma")]] inline __m256d dotAvx2(const double* c, int q, const __m256d* v, int n, __m256d acc) {
+  for (int t = 0; t < n; ++t) acc = _mm256_fmadd_pd(broadcastAvx2(c, q + t), v[t], acc);
+  return acc;
+}
+
 // Adds the far field of `count` cells (coefficients f[far[0..count)]) at n targets, 4 per AVX2
 // register (the last block padded by repeating the last target). Cells outer, so that a cell's
 // coefficients are read from L2 once and broadcast from L1 for every block.
@@ -283,6 +296,7 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
         const __m256d ir3 = _mm256_mul_pd(ir2, _mm256_sqrt_pd(ir2));
         const __m256d xx = _mm256_mul_pd(rx, rx), yy = _mm256_mul_pd(ry, ry), zz = _mm256_mul_pd(rz, rz);
         const __m256d xy = _mm256_mul_pd(rx, ry), xz = _mm256_mul_pd(rx, rz), yz = _mm256_mul_pd(ry, rz);
+        const __m256d r3[3] = {rx, ry, rz};
         const __m256d rr[6] = {xx, yy, zz, xy, xz, yz};
         const __m256d rrr[10] = {_mm256_mul_pd(xx, rx), _mm256_mul_pd(yy, ry), _mm256_mul_pd(zz, rz),
                                  _mm256_mul_pd(xx, ry), _mm256_mul_pd(xx, rz), _mm256_mul_pd(yy, rx),
@@ -291,24 +305,13 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
         __m256d A[3], B[3];
         for (int nn = 0; nn < 3; ++nn) {
           const int q = 3 + 24 * nn;
-          __m256d d = _mm256_mul_pd(broadcastAvx2(c, q + 14), rrr[0]);
-          for (int t = 1; t < 10; ++t) d = _mm256_fmadd_pd(broadcastAvx2(c, q + 14 + t), rrr[t], d);
-          __m256d g = _mm256_fmadd_pd(d, ir2, _mm256_mul_pd(broadcastAvx2(c, q + 5), rx));
-          g = _mm256_fmadd_pd(broadcastAvx2(c, q + 6), ry, g);
-          g = _mm256_fmadd_pd(broadcastAvx2(c, q + 7), rz, g);
-          for (int t = 0; t < 6; ++t) g = _mm256_fmadd_pd(broadcastAvx2(c, q + 8 + t), rr[t], g);
-          __m256d be = _mm256_fmadd_pd(g, ir2, broadcastAvx2(c, q + 1));
-          be = _mm256_fmadd_pd(broadcastAvx2(c, q + 2), rx, be);
-          be = _mm256_fmadd_pd(broadcastAvx2(c, q + 3), ry, be);
-          be = _mm256_fmadd_pd(broadcastAvx2(c, q + 4), rz, be);
+          const __m256d d = dotAvx2(c, q + 14, rrr, 10, _mm256_setzero_pd());
+          const __m256d g = dotAvx2(c, q + 8, rr, 6, dotAvx2(c, q + 5, r3, 3, _mm256_mul_pd(d, ir2)));
+          const __m256d be = dotAvx2(c, q + 2, r3, 3, _mm256_fmadd_pd(g, ir2, broadcastAvx2(c, q + 1)));
           A[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(be, ir2, broadcastAvx2(c, q)));
           const int p = 75 + 11 * nn;
-          __m256d e = _mm256_mul_pd(broadcastAvx2(c, p + 5), rr[0]);
-          for (int t = 1; t < 6; ++t) e = _mm256_fmadd_pd(broadcastAvx2(c, p + 5 + t), rr[t], e);
-          __m256d h = _mm256_fmadd_pd(e, ir2, broadcastAvx2(c, p + 1));
-          h = _mm256_fmadd_pd(broadcastAvx2(c, p + 2), rx, h);
-          h = _mm256_fmadd_pd(broadcastAvx2(c, p + 3), ry, h);
-          h = _mm256_fmadd_pd(broadcastAvx2(c, p + 4), rz, h);
+          const __m256d e = dotAvx2(c, p + 5, rr, 6, _mm256_setzero_pd());
+          const __m256d h = dotAvx2(c, p + 2, r3, 3, _mm256_fmadd_pd(e, ir2, broadcastAvx2(c, p + 1)));
           B[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(h, ir2, broadcastAvx2(c, p)));
         }
         const __m256d vx = _mm256_add_pd(_mm256_fmsub_pd(ry, A[2], _mm256_mul_pd(rz, A[1])), B[0]);
