@@ -149,6 +149,9 @@ class VlmServer final : public runtime::Server {
       if (cfg.tree_theta() > 0.0) tree.theta = cfg.tree_theta();
       tree.threads = options.threads;
       tree.check_samples = static_cast<int>(cfg.tree_check_samples());
+      // With the check on, every evaluation runs the tree (also below TreeOptions::min_targets,
+      // where it would call the direct kernel), so that the logged error is the tree's.
+      if (tree.check_samples > 0) tree.min_targets = 0;
       tree_ = std::make_unique<vlm::TreeEvaluator>(tree);
       solver_->setEvaluator(tree_.get());
     }
