@@ -201,7 +201,7 @@ class VlmServer final : public runtime::Server {
       fail("vlm_aero.relaxed_start_iterations applies to relaxed_start only: set vlm_aero.relaxed_start: true");
     }
     if (cfg.tree() && !(cfg.tree_theta() >= 0.0 && cfg.tree_theta() < 1.0))
-      fail(fmt::format("vlm_aero.tree_theta must be in [0, 1) (0: default 0.3), found {}", cfg.tree_theta()));
+      fail(fmt::format("vlm_aero.tree_theta must be in [0, 1) (0: default 0.27), found {}", cfg.tree_theta()));
 
     const casefile::FlightCondition& flight = c.flight();
     vlm::SolverOptions options;
@@ -298,6 +298,9 @@ class VlmServer final : public runtime::Server {
       if (cfg.tree_theta() > 0.0) tree.theta = cfg.tree_theta();
       tree.threads = options.threads;
       tree.check_samples = static_cast<int>(cfg.tree_check_samples());
+      // With the check on, every evaluation runs the tree (also below TreeOptions::min_targets,
+      // where it would call the direct kernel), so that the logged error is the tree's.
+      if (tree.check_samples > 0) tree.min_targets = 0;
       tree_ = std::make_unique<vlm::TreeEvaluator>(tree);
       solver_->setEvaluator(tree_.get());
     }
