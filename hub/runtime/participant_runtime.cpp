@@ -103,6 +103,11 @@ class Runtime {
       role_ = casefile::STRUCTURE;
       kinematics_writer_.emplace(participant_, topics_.kinematics, transport::QosProfile::StepData);
       coupled_reader_.emplace(participant_, topics_.coupled_loads, transport::QosProfile::StepData);
+      // The direct-loads reader exists from the start, like the orchestrator's loads reader: an
+      // aero server waits for "N matched readers" before loads(0), and that count is per domain,
+      // so with a second run on the domain a reader made only at INITIALIZE could be counted by
+      // the other run's readers and miss loads(0) (Ctl.SeveralRunsOnOneDomainNeedRun).
+      watchDirectLoads();
     } else if (o.role == "aero") {
       role_ = casefile::AERO;
       kinematics_reader_.emplace(participant_, topics_.kinematics, transport::QosProfile::StepData);
@@ -385,9 +390,9 @@ class Runtime {
   }
 
   // Direct loads routing (docs/PROTOCOL.md): a structure reads the aero servers' SurfaceLoads
-  // itself. The reader is made at the first INITIALIZE that asks for it (a structure of a relayed
-  // run never has the extra delivery) and kept for later runs of a daemon, which take only what
-  // their own INITIALIZE routes.
+  // itself. The reader is made when the server starts (constructor) and kept for every run of a
+  // daemon; each run takes only what its own INITIALIZE routes (a relayed run's structure drops
+  // the aero's loads this reader still receives).
   void watchDirectLoads() {
     if (direct_loads_reader_) return;
     direct_loads_reader_.emplace(participant_, topics_.loads, transport::QosProfile::StepData);
