@@ -1,6 +1,7 @@
 # adapters/: binds solvers to the protocol through the participant runtime, and the CLI.
 add_library(swashplate_adapters STATIC models.cpp testphysics/oscillator_servers.cpp aero/strip_server.cpp
-  kinematics/prescribed_rotor.cpp control/pd_controller.cpp aero/case_aero_inputs.cpp)
+  kinematics/prescribed_rotor.cpp control/pd_controller.cpp aero/case_aero_inputs.cpp
+  state_file.cpp)
 target_include_directories(swashplate_adapters PUBLIC ${SWASHPLATE_SOURCE_DIR})
 target_link_libraries(swashplate_adapters PUBLIC swashplate_runtime swashplate_case swashplate_testphysics swashplate_strip
   PRIVATE swashplate_warnings)

@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <fstream>
 #include <iterator>
 #include <numbers>
 #include <sstream>
@@ -78,18 +77,6 @@ Eigen::Quaterniond unitOrientation(const double* q, const std::string& surface, 
                                          "expected a unit quaternion",
                                          surface, station, norm));
   return orientation.normalized();
-}
-
-void writeStateFile(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, const std::string& owner) {
-  std::ofstream stream(file, std::ios::binary | std::ios::trunc);
-  stream.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!stream) throw std::runtime_error(fmt::format("{}: cannot write its checkpoint {}", owner, file.string()));
-}
-
-std::vector<std::uint8_t> readStateFile(const std::filesystem::path& file, const std::string& owner) {
-  std::ifstream stream(file, std::ios::binary);
-  if (!stream) throw std::runtime_error(fmt::format("{}: cannot read its checkpoint {}", owner, file.string()));
-  return {std::istreambuf_iterator<char>(stream), std::istreambuf_iterator<char>()};
 }
 
 std::vector<protocol::Channel> rotorPerformanceChannels() {

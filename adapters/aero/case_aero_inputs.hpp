@@ -73,12 +73,6 @@ Eigen::Quaterniond unitOrientation(const double* q, const std::string& surface, 
 // thrust, torque, power, ct, cq.
 std::vector<protocol::Channel> rotorPerformanceChannels();
 
-// A server's checkpoint file (a state blob, solvers/aero/strip/state_blob.hpp) written whole or
-// read whole. `owner` (the participant name) starts every message; std::runtime_error when the
-// file cannot be written or read.
-void writeStateFile(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, const std::string& owner);
-std::vector<std::uint8_t> readStateFile(const std::filesystem::path& file, const std::string& owner);
-
 // The spanwise stations a server samples for its per-section channels (first surface, the
 // station nearest each r/R), and the channel-name suffix of each.
 inline constexpr std::array<double, 4> kSampleRadii{0.25, 0.50, 0.75, 0.95};

@@ -1,6 +1,7 @@
 #include "adapters/aero/vlm_server.hpp"
 
 #include "adapters/aero/case_aero_inputs.hpp"
+#include "adapters/state_file.hpp"
 
 #include "case.pb.h"
 #include "hub/protocol/layout.hpp"

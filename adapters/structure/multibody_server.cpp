@@ -1,6 +1,7 @@
 #include "adapters/structure/multibody_server.hpp"
 
 #include "adapters/structure/markers.hpp"
+#include "adapters/state_file.hpp"
 #include "adapters/structure/multibody_model.hpp"
 #include "case.pb.h"
 #include "hub/protocol/layout.hpp"
@@ -13,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <optional>
@@ -198,19 +198,14 @@ class MultibodyServer final : public runtime::Server {
     for (const ActuatedAngle* r : ramps) {
       for (const double v : {r->t0, r->dt, r->from, r->to, r->rate0}) out.f64(v);
     }
-    const std::filesystem::path file = statePath(directory);
-    std::ofstream stream(file, std::ios::binary | std::ios::trunc);
-    stream.write(reinterpret_cast<const char*>(out.bytes().data()), static_cast<std::streamsize>(out.bytes().size()));
-    if (!stream) fail(fmt::format("cannot write its checkpoint {}", file.string()));
+    writeStateFile(statePath(directory), out.bytes(), owner());
     solver_->discardFactorization();
   }
 
   // Reads and checks everything before changing anything: a refused file leaves the server as it was.
   void restore(const std::filesystem::path& directory) override {
     const std::filesystem::path file = statePath(directory);
-    std::ifstream stream(file, std::ios::binary);
-    if (!stream) fail(fmt::format("cannot read its checkpoint {}", file.string()));
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+    const std::vector<std::uint8_t> bytes = readStateFile(file, owner());
     strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
     structure::StructuralModel::CarriedState c = built_.model->carriedState();  // sizes of this model
     structure::DynamicSolver::CarriedState d = solver_->carriedState();
@@ -290,9 +285,8 @@ class MultibodyServer final : public runtime::Server {
     return out;
   }
 
-  [[noreturn]] void fail(const std::string& message) const {
-    throw std::runtime_error(fmt::format("participant '{}' (model multibody): {}", name_, message));
-  }
+  std::string owner() const { return fmt::format("participant '{}' (model multibody)", name_); }
+  [[noreturn]] void fail(const std::string& message) const { throw std::runtime_error(owner() + ": " + message); }
 
   static int index(const cf::Case& c, const cf::Participant& p) {
     for (int i = 0; i < c.participants_size(); ++i)

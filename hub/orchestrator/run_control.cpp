@@ -221,26 +221,8 @@ void RunControl::reply(const protocol::RunRequest& request, bool accepted, std::
     status_.replies.erase(status_.replies.begin(), status_.replies.end() - static_cast<std::ptrdiff_t>(kReplies));
 }
 
-void RunControl::merge(const std::vector<protocol::ParticipantStatus>& participants) {
-  for (const auto& p : participants) {
-    auto it = last_reports_.find(p.name);
-    if (it == last_reports_.end()) {
-      last_reports_.emplace(p.name, p);
-      continue;
-    }
-    // Keep the last report seen when this moment has none (it is cleared as each command goes out).
-    const bool newer = p.step >= it->second.step && p.report != "-";
-    protocol::ParticipantStatus merged = newer ? p : it->second;
-    merged.host = p.host;
-    merged.pid = p.pid;
-    it->second = std::move(merged);
-  }
-}
-
 void RunControl::publish(const std::vector<protocol::ParticipantStatus>& participants) {
-  merge(participants);
-  status_.participants.clear();
-  for (const auto& p : participants) status_.participants.push_back(last_reports_.at(p.name));
+  status_.participants = participants;  // the orchestrator keeps each one's latest report
   const auto now = Clock::now();
   const bool over = status_.state == RunState::Finished || status_.state == RunState::Failed;
   if (first_boundary_ && status_.step > 0 && !over) {

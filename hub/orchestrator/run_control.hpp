@@ -76,7 +76,6 @@ class RunControl {
   void apply(const protocol::RunRequest& request, int32_t step, const BoundaryHooks& hooks);
   void reply(const protocol::RunRequest& request, bool accepted, std::string reason, int32_t step);
   void publish(const std::vector<protocol::ParticipantStatus>& participants);
-  void merge(const std::vector<protocol::ParticipantStatus>& participants);
   std::string swapRefusal(const std::string& target) const;
   double timeOf(int32_t step) const { return identity_.start_time + static_cast<double>(step) * identity_.dt; }
 
@@ -88,7 +87,6 @@ class RunControl {
   transport::Writer<swashplate_RunStatus> status_writer_;
   std::deque<protocol::RunRequest> inbox_;
   protocol::RunStatus status_;
-  std::map<std::string, protocol::ParticipantStatus> last_reports_;
   struct Closer {
     void operator()(std::FILE* f) const noexcept { std::fclose(f); }
   };

@@ -394,7 +394,6 @@ class Runtime {
   // daemon; each run takes only what its own INITIALIZE routes (a relayed run's structure drops
   // the aero's loads this reader still receives).
   void watchDirectLoads() {
-    if (direct_loads_reader_) return;
     direct_loads_reader_.emplace(participant_, topics_.loads, transport::QosProfile::StepData);
     input_bits_ |= waiter_.watch(direct_loads_reader_->condition(), [this] {
       direct_loads_reader_->take([this](const swashplate_SurfaceLoads& l, const dds_sample_info_t&) {
@@ -576,7 +575,6 @@ class Runtime {
   Produced initialize(const protocol::StepCommand& cmd) {
     if (role_ == casefile::STRUCTURE) {
       for (const auto& [surface, producer] : cmd.loads_from) run_->direct_loads.insert(surface + "|" + producer);
-      if (!cmd.loads_from.empty()) watchDirectLoads();
       awaitMatched(*kinematics_writer_, count(casefile::AERO));
     }
     if (role_ == casefile::AERO) awaitMatched(*loads_writer_, loadsReaders(cmd));

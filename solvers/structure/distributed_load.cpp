@@ -73,15 +73,6 @@ template void distributedLoadForces<3>(const Beam3&, const Beam3::States&, const
 
 // --- StructuralModel: the distributed-load hook of its load assembly ---
 
-namespace {
-template <int N>
-typename BeamElement<N>::States statesOf(const BeamElement<N>& beam, const std::vector<NodeState>& at) {
-  typename BeamElement<N>::States s;
-  for (int i = 0; i < N; ++i) s[static_cast<std::size_t>(i)] = at[static_cast<std::size_t>(beam.nodes()[static_cast<std::size_t>(i)])];
-  return s;
-}
-}  // namespace
-
 int StructuralModel::addDistributedLoad(const DistributedLoad& load) {
   const int count = load.threeNode ? static_cast<int>(beams3_.size()) : static_cast<int>(beams2_.size());
   if (load.beam < 0 || load.beam >= count) {
@@ -107,7 +98,7 @@ void StructuralModel::distributedLoadTerms(const BeamElement<N>& beam, const Dis
   typename Beam::MatE k;
   const bool tangent = jacobian != nullptr && load.follower;
   if (tangent) k.setZero();
-  distributedLoadForces<N>(beam, statesOf<N>(beam, state_), load, factor, f, tangent ? &k : nullptr);
+  distributedLoadForces<N>(beam, gatherNodes<N>(state_, beam.nodes()), load, factor, f, tangent ? &k : nullptr);
   for (int b = 0; b < 6 * N; ++b) {
     const int row = dof(beam.nodes()[static_cast<std::size_t>(b / 6)], b % 6);
     if (row >= 0) residual(row) -= f(b);
@@ -139,7 +130,7 @@ double StructuralModel::distributedLoadWork(const std::vector<NodeState>& at, co
   auto one = [&](const auto& beam, const DistributedLoad& load) {
     constexpr int n = std::decay_t<decltype(beam)>::kNodes;
     typename BeamElement<n>::VecE f;
-    distributedLoadForces<n>(beam, statesOf<n>(beam, at), load, 1.0, f, nullptr);
+    distributedLoadForces<n>(beam, gatherNodes<n>(at, beam.nodes()), load, 1.0, f, nullptr);
     for (int i = 0; i < n; ++i) {
       const int node = beam.nodes()[static_cast<std::size_t>(i)];
       if (dof(node, 0) < 0) continue;  // a prescribed node's load goes into its support

@@ -22,9 +22,7 @@ int StructuralModel::addNode(const Vec3& position, const Mat3& rotation) {
 
 template <int N>
 std::array<NodeState, N> StructuralModel::gather(const std::array<int, N>& nodes) const {
-  std::array<NodeState, N> s;
-  for (int i = 0; i < N; ++i) s[i] = state_[static_cast<std::size_t>(nodes[i])];
-  return s;
+  return gatherNodes<N>(state_, nodes);
 }
 
 int StructuralModel::addBeam2(const std::array<int, 2>& nodes, const BeamSection& section) {

@@ -20,9 +20,18 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <vector>
 
 namespace swashplate::structure {
+
+// The values (states, velocities, ...) of an element's nodes, in the element's node order.
+template <int N, class T>
+std::array<T, N> gatherNodes(const std::vector<T>& values, const std::array<int, N>& nodes) {
+  std::array<T, N> out;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) out[i] = values[static_cast<std::size_t>(nodes[i])];
+  return out;
+}
 
 // Nodal point load scaled by the load factor. Dead: force and moment are fixed spatial vectors.
 // Follower: force and moment are given in the node's material frame and rotate with it.

@@ -29,13 +29,6 @@ class Swapped {
   std::vector<T>& other_;
 };
 
-template <int N, class T>
-std::array<T, N> gatherFrom(const std::vector<T>& values, const std::array<int, N>& nodes) {
-  std::array<T, N> out;
-  for (int i = 0; i < N; ++i) out[static_cast<std::size_t>(i)] = values[static_cast<std::size_t>(nodes[static_cast<std::size_t>(i)])];
-  return out;
-}
-
 // Length that weights rotations against translations in a rigid body's correction.
 double bodyLength(const RigidBody& b, double fallback) {
   if (b.mass > 0.0 && b.inertia.trace() > 0.0) return std::sqrt(b.inertia.trace() / b.mass);
@@ -89,11 +82,11 @@ double StructuralModel::assembleDiscreteStep(const DiscreteStep& step, Eigen::Ve
     double inertiaScale = 0.0;
     for (const Beam& beam : list) {
       const auto& nodes = beam.nodes();
-      const auto s0 = gatherFrom<n>(stepStart_, nodes);
-      const auto sm = gatherFrom<n>(stepMid_, nodes);
-      const auto s1 = gatherFrom<n>(state_, nodes);
+      const auto s0 = gatherNodes<n>(stepStart_, nodes);
+      const auto sm = gatherNodes<n>(stepMid_, nodes);
+      const auto s1 = gatherNodes<n>(state_, nodes);
       double work = beam.discreteInternalForces(s0, sm, s1, step.alpha, fs);
-      work += beam.discreteInertialForces(s0, sm, s1, gatherFrom<n>(v0, nodes), gatherFrom<n>(velocity_, nodes),
+      work += beam.discreteInertialForces(s0, sm, s1, gatherNodes<n>(v0, nodes), gatherNodes<n>(velocity_, nodes),
                                           gravity_, h, step.alpha, fi, inertiaScale);
       forceNorm = std::max({forceNorm, fs.template lpNorm<Eigen::Infinity>(), fi.template lpNorm<Eigen::Infinity>(),
                             inertiaScale});
@@ -211,8 +204,8 @@ double StructuralModel::assembleDiscreteStep(const DiscreteStep& step, Eigen::Ve
 
 double StructuralModel::gravityPotentialEnergy() const {
   double v = rigidBodyPotentialEnergy();
-  for (const auto& b : beams2_) v += b.gravityPotential(gatherFrom<2>(state_, b.nodes()), gravity_);
-  for (const auto& b : beams3_) v += b.gravityPotential(gatherFrom<3>(state_, b.nodes()), gravity_);
+  for (const auto& b : beams2_) v += b.gravityPotential(gatherNodes<2>(state_, b.nodes()), gravity_);
+  for (const auto& b : beams3_) v += b.gravityPotential(gatherNodes<3>(state_, b.nodes()), gravity_);
   return v;
 }
 
