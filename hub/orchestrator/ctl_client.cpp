@@ -8,9 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <csignal>
-#include <cstring>
 #include <map>
 #include <optional>
 
@@ -163,26 +161,13 @@ class CtlClient {
     return candidates.front();
   }
 
-  // True once `writer` is matched with a reader of the orchestrator's DDS participant.
-  static bool matchedWith(const transport::Writer<swashplate_RunControl>& writer, const dds_guid_t& orchestrator) {
-    std::array<dds_instance_handle_t, 64> handles{};
-    const dds_return_t n = dds_get_matched_subscriptions(writer.handle(), handles.data(), handles.size());
-    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, static_cast<dds_return_t>(handles.size())); ++i) {
-      dds_builtintopic_endpoint_t* endpoint = dds_get_matched_subscription_data(writer.handle(), handles[static_cast<std::size_t>(i)]);
-      if (!endpoint) continue;
-      const bool same = std::memcmp(endpoint->participant_key.v, orchestrator.v, sizeof orchestrator.v) == 0;
-      dds_builtintopic_free_endpoint(endpoint);
-      if (same) return true;
-    }
-    return false;
-  }
-
   int request(const RunKey& key, RunAction action) {
     const auto deadline = Clock::now() + seconds(options_.timeout);
     const auto& writer = *writer_;
     // Requests are volatile: only a matched reader gets them.
     const dds_guid_t orchestrator = runs_.at(key).orchestrator;
-    if (!waiter_.waitUntil([&] { return matchedWith(writer, orchestrator); }, deadline, 10ms)) {
+    if (!waiter_.waitUntil([&] { return transport::coversAll(writer.matchedParticipants(), {orchestrator}); }, deadline,
+                           10ms)) {
       fmt::print(stderr, "ctl: the orchestrator of run {} did not match the request writer within {:.1f} s\n",
                  describeRun(runs_.at(key)), options_.timeout);
       return kCtlTimeout;

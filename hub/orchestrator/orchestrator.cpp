@@ -102,6 +102,7 @@ bool directLoadsSetting() {
 struct PeerState {
   protocol::Announcement announcement;
   dds_instance_handle_t writer = 0;
+  std::optional<dds_guid_t> participant;  // its DDS participant: whose readers our writers wait for
   bool alive = true;
 };
 
@@ -279,15 +280,17 @@ class Orchestrator {
           spdlog::debug("announcement: {} role {} pid {} on {}", a.name, a.role, a.pid, a.host);
           if (a.name == kName) return;
           auto it = peers_by_name_.find(a.name);
+          const auto guid = peers_.writerParticipant(info.publication_handle);
           if (it != peers_by_name_.end() && it->second.alive && it->second.writer != info.publication_handle &&
               !duplicate_) {
+            if (it->second.participant) duplicate_participant_ = it->second.participant;  // it gets FINISH too
             duplicate_ = Abort{a.name, fmt::format("two processes announce the participant name '{}': pid {} on {} and "
                                                    "pid {} on {}; names must be unique",
                                                    a.name, it->second.announcement.pid, it->second.announcement.host,
                                                    a.pid, a.host)};
           }
           const std::string name = a.name;  // not a.name below: the right side is evaluated (and moved) first
-          peers_by_name_[name] = PeerState{std::move(a), info.publication_handle, true};
+          peers_by_name_[name] = PeerState{std::move(a), info.publication_handle, guid, true};
         },
         [this](const swashplate_Participant& p, const dds_sample_info_t& info) {
           if (info.instance_state == DDS_IST_ALIVE) return;
@@ -369,23 +372,42 @@ class Orchestrator {
       throw Abort{"", fmt::format("participants did not announce themselves within {} s: {}{}",
                                   case_.coupling().startup_timeout(), fmt::join(missing, ", "), hint)};
     }
-    // Commands and coupled loads are volatile: their readers must be matched before anything is sent.
-    const std::size_t n_structure = replay_ ? 0 : count(casefile::STRUCTURE);
-    // Replay: every Signals reader matches the player: this process's own and stand-ins, and
-    // every controller's.
-    const std::size_t n_played = replay_ ? 1 + count(casefile::STRUCTURE) + count(casefile::CONTROL) : 0;
+    // Commands and coupled loads are volatile: each writer waits for a reader of every server
+    // that needs its samples, by DDS participant (a count would include another run's readers on
+    // the same domain: hub/transport/matching.hpp). Replay: the player's sensors go to this
+    // process's own Signals reader and to every controller.
+    std::vector<std::string> structures, controllers;
+    for (const auto& p : case_.participants()) {
+      if (!runs(p.name())) continue;
+      if (p.role() == casefile::STRUCTURE) structures.push_back(p.name());
+      if (p.role() == casefile::CONTROL) controllers.push_back(p.name());
+    }
+    std::vector<std::pair<const char*, std::string>> unmatched_readers;
+    const auto unmatched = [&](const char* what, const auto& writer, const std::vector<std::string>& names, bool self) {
+      const auto matched = writer.matchedParticipants();
+      if (self && !transport::coversAll(matched, {transport::participantGuid(participant_.handle())}))
+        unmatched_readers.emplace_back(what, kName);
+      for (const auto& n : names) {
+        const auto& peer = peers_by_name_.at(n);  // every server has announced itself by now
+        if (!peer.participant || !transport::coversAll(matched, {*peer.participant})) unmatched_readers.emplace_back(what, n);
+      }
+    };
     const bool matched = waiter_.waitUntil(
         [&] {
           checkRun();
-          return command_writer_.matchedReaders() >= servers_.size() && coupled_writer_.matchedReaders() >= n_structure &&
-                 (!player_signals_ || player_signals_->matchedReaders() >= n_played);
+          unmatched_readers.clear();
+          unmatched("commands", command_writer_, servers_, false);
+          unmatched("coupled loads", coupled_writer_, structures, false);
+          if (player_signals_) unmatched("played sensors", *player_signals_, controllers, true);
+          return unmatched_readers.empty();
         },
         startupDeadline(), 5ms);
-    if (!matched)
-      throw Abort{"", fmt::format("DDS endpoints did not match within {} s: commands reach {} of {} servers, coupled "
-                                  "loads {} of {} structures",
-                                  case_.coupling().startup_timeout(), command_writer_.matchedReaders(), servers_.size(),
-                                  coupled_writer_.matchedReaders(), n_structure)};
+    if (!matched) {
+      std::vector<std::string> text;
+      for (const auto& [what, who] : unmatched_readers) text.push_back(fmt::format("{} to {}", what, who));
+      throw Abort{"", fmt::format("DDS endpoints did not match within {} s: no matched reader for {}",
+                                  case_.coupling().startup_timeout(), fmt::join(text, ", "))};
+    }
   }
 
   bool runs(const std::string& name) const { return std::find(servers_.begin(), servers_.end(), name) != servers_.end(); }
@@ -483,17 +505,11 @@ class Orchestrator {
   // ---- replay -----------------------------------------------------------------------------------
 
   // The orchestrator plays the plant: the recorded directories and sensor samples go out under
-  // the original producer names, and one extra signal reader per structure stands in for the
-  // structure that would read the actuators (each controller waits for its readers before step 0).
+  // the original producer names. The controllers' actuators come to its own Signals reader (a
+  // controller waits only for the readers of participants the commands name: no structure).
   void setUpPlayer() {
     player_signals_.emplace(participant_, topics_.signals, transport::QosProfile::StepData);
     player_directories_.emplace(participant_, topics_.channel_directory, transport::QosProfile::Latched);
-    for (std::size_t i = 0; i < count(casefile::STRUCTURE); ++i) {
-      auto& reader =
-          *stand_ins_.emplace_back(std::make_unique<transport::Reader<swashplate_Signals>>(participant_, topics_.signals,
-                                                                                       transport::QosProfile::StepData));
-      waiter_.watch(reader.condition(), [&reader] { reader.take([](const swashplate_Signals&, const dds_sample_info_t&) {}); });
-    }
     for (const auto& p : case_.participants()) {
       if (p.role() == casefile::CONTROL) continue;
       const int index = replay_->find(p.name(), protocol::ChannelKind::Sensor);
@@ -907,9 +923,11 @@ class Orchestrator {
       if (monitor_) monitor_->finishing();
       // A run refused early (duplicate name, schema) may not have matched every announced server
       // yet; FINISH is volatile, so give discovery a moment, or those servers never hear of it.
-      const auto announced = static_cast<uint32_t>(std::count_if(
-          peers_by_name_.begin(), peers_by_name_.end(), [](const auto& p) { return p.second.alive; }));
-      waiter_.waitUntil([&] { return command_writer_.matchedReaders() >= announced + (duplicate_ ? 1u : 0u); },
+      std::vector<dds_guid_t> announced;
+      for (const auto& [name, peer] : peers_by_name_)
+        if (peer.alive && peer.participant && runs(name)) announced.push_back(*peer.participant);
+      if (duplicate_participant_) announced.push_back(*duplicate_participant_);
+      waiter_.waitUntil([&] { return transport::coversAll(command_writer_.matchedParticipants(), announced); },
                         Clock::now() + 5s, 5ms);
       send(Action::Finish, std::max(current_step_, 0));
       (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(1));
@@ -1007,6 +1025,7 @@ class Orchestrator {
   runtime::Waiter::Mask report_bit_ = 0, failed_report_bit_ = 0;
   std::map<std::string, PeerState> peers_by_name_;
   std::optional<Abort> duplicate_;
+  std::optional<dds_guid_t> duplicate_participant_;  // the other process announcing duplicate_'s name
   // Reports by command (seq), then participant: with lookahead several commands are open at once.
   std::map<uint64_t, std::map<std::string, protocol::StepReport>> answers_;
   std::map<std::string, protocol::StepReport> last_reports_;  // the latest report of each participant (status)
@@ -1044,7 +1063,6 @@ class Orchestrator {
   const Recording* replay_ = nullptr;
   std::optional<transport::Writer<swashplate_Signals>> player_signals_;
   std::optional<transport::Writer<swashplate_ChannelDirectory>> player_directories_;
-  std::vector<std::unique_ptr<transport::Reader<swashplate_Signals>>> stand_ins_;
   std::vector<std::size_t> played_;  // recording directories of the plant participants
   uint64_t mismatches_ = 0;
   std::size_t compared_channels_ = 0;

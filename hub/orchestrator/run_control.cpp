@@ -75,14 +75,17 @@ void RunControl::take() {
 Boundary RunControl::atBoundary(int32_t step, const BoundaryHooks& hooks) {
   Boundary result;
   const auto now = Clock::now();
-  if (!first_boundary_) {
+  // The first boundary ends "starting": a change of state, published at once like every other
+  // (a `ctl status` right after the first steps must not still read "waiting for the participants").
+  const bool started = !first_boundary_;
+  if (started) {
     first_boundary_ = now;
-    status_.detail.clear();  // no longer "starting"
+    status_.detail.clear();
   }
   status_.step = step;
   status_.time = timeOf(step);
   if (inbox_.empty() && !paused_ && !stopped_) {
-    if (now - last_publish_ >= kPublishInterval) publish(hooks.participants());
+    if (started || now - last_publish_ >= kPublishInterval) publish(hooks.participants());
     return result;
   }
   applyPending(step, hooks);

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -45,9 +46,7 @@ struct RunEnd {
   std::string reason;
 };
 
-bool sameGuid(const dds_guid_t& a, const dds_guid_t& b) {
-  return std::equal(std::begin(a.v), std::end(a.v), std::begin(b.v));
-}
+using transport::sameGuid;
 
 class Runtime {
   struct PendingConfig {
@@ -215,9 +214,14 @@ class Runtime {
                                                         announcedSchemaHash()});
   }
 
+  // Announcements tell which DDS participant serves each name: the readers this server's writers
+  // wait for before step 0 are those of the run's named participants (awaitMatched).
   void drainPeers() {
-    peers_.take([](const swashplate_Participant&, const dds_sample_info_t&) {},
+    peers_.take([this](const swashplate_Participant& p, const dds_sample_info_t& info) {
+                  if (const auto guid = peers_.writerParticipant(info.publication_handle)) peer_guids_[p.name] = *guid;
+                },
                 [this](const swashplate_Participant& p, const dds_sample_info_t& info) {
+                  if (info.instance_state != DDS_IST_ALIVE) peer_guids_.erase(p.name);
                   // An orchestrator went away: maybe an earlier run's, so check it is this run's.
                   if (info.instance_state != DDS_IST_ALIVE && run_ && std::string_view(p.name) == "orchestrator" &&
                       !config_reader_.writerParticipant(run_->config_writer))
@@ -367,26 +371,47 @@ class Runtime {
     return options_.schema_hash_override.empty() ? built : options_.schema_hash_override;
   }
 
-  std::size_t count(casefile::Role role) const {
-    return static_cast<std::size_t>(std::count_if(run_->case_.participants().begin(), run_->case_.participants().end(),
-                                                  [&](const auto& p) { return p.role() == role; }));
+  // The participants of this run with `role` that the command expects to answer (a replay runs
+  // only the controllers: its plant is the orchestrator).
+  std::vector<std::string> expectedWithRole(const protocol::StepCommand& cmd, casefile::Role role) const {
+    std::vector<std::string> names;
+    for (const auto& p : run_->case_.participants())
+      if (p.role() == role && std::find(cmd.expected.begin(), cmd.expected.end(), p.name()) != cmd.expected.end())
+        names.push_back(p.name());
+    return names;
   }
 
   // Reliable delivery to a reader starts once the writer has matched it, so before step 0 every
-  // writer waits for the readers the case implies.
+  // writer waits until it is matched with a reader of each participant that needs its samples:
+  // `names` (by their announcements) and, with `orchestrator`, the run's orchestrator. Counting
+  // matched readers instead is wrong with a second run on the domain (hub/transport/matching.hpp).
   template <class W>
-  void awaitMatched(const W& writer, std::size_t expected) {
+  void awaitMatched(const W& writer, const std::vector<std::string>& names, bool orchestrator) {
     const double timeout = run_->case_.coupling().startup_timeout() > 0 ? run_->case_.coupling().startup_timeout() : 30.0;
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+    std::vector<std::string> missing;
+    const auto unmatched = [&] {
+      missing.clear();
+      const auto matched = writer.matchedParticipants();
+      if (orchestrator && !transport::coversAll(matched, {run_->orchestrator})) missing.push_back("orchestrator");
+      for (const auto& n : names) {
+        const auto it = peer_guids_.find(n);
+        if (it == peer_guids_.end())
+          missing.push_back(n + " (not announced)");
+        else if (!transport::coversAll(matched, {it->second}))
+          missing.push_back(n);
+      }
+      return !missing.empty();
+    };
     const bool ok = waiter_.waitUntil(
         [&] {
           checkStop();
-          return writer.matchedReaders() >= expected;
+          return !unmatched();
         },
         deadline, 5ms);
     if (!ok)
-      throw StepFailure(fmt::format("writer on {} matched {} of {} expected readers within {} s", writer.topicName(),
-                                    writer.matchedReaders(), expected, timeout));
+      throw StepFailure(fmt::format("writer on {} has no matched reader of {} within {} s", writer.topicName(),
+                                    fmt::join(missing, ", "), timeout));
   }
 
   // Direct loads routing (docs/PROTOCOL.md): a structure reads the aero servers' SurfaceLoads
@@ -408,14 +433,15 @@ class Runtime {
   // The SurfaceLoads readers an aero server waits for before it publishes loads(0): the
   // orchestrator's when one of its surfaces is relayed, every structure's direct reader when the
   // run reads one of its surfaces from it directly.
-  std::size_t loadsReaders(const protocol::StepCommand& cmd) const {
+  // An aero server's loads go to the orchestrator (relayed) and/or straight to the structures.
+  void awaitLoadsReaders(const protocol::StepCommand& cmd) {
     bool relayed = false, direct = false;
     for (const auto& s : run_->entry->surfaces()) {
       const std::string& producer = cmd.loadsProducer(s);
       if (producer == "orchestrator") relayed = true;
       if (producer == name()) direct = true;
     }
-    return (relayed ? 1 : 0) + (direct ? count(casefile::STRUCTURE) : 0);
+    awaitMatched(*loads_writer_, direct ? expectedWithRole(cmd, casefile::STRUCTURE) : std::vector<std::string>{}, relayed);
   }
 
   int commandLoop() {
@@ -575,17 +601,18 @@ class Runtime {
   Produced initialize(const protocol::StepCommand& cmd) {
     if (role_ == casefile::STRUCTURE) {
       for (const auto& [surface, producer] : cmd.loads_from) run_->direct_loads.insert(surface + "|" + producer);
-      awaitMatched(*kinematics_writer_, count(casefile::AERO));
+      awaitMatched(*kinematics_writer_, expectedWithRole(cmd, casefile::AERO), false);
     }
-    if (role_ == casefile::AERO) awaitMatched(*loads_writer_, loadsReaders(cmd));
-    // Sensors go to the orchestrator and every controller; actuators to it and the structure.
-    // Matching is per topic, not per kind, and counts this process's own reader: every Signals
-    // reader (the orchestrator's, each structure's, each controller's) matches this writer, so
-    // waiting for fewer would let our own reader stand in for a remote one not yet matched, and
-    // a volatile sample written then would never reach it (seen under load: a controller waiting
-    // forever for sensors(0)).
-    if (!run_->channels.empty() || !run_->actuator_channels.empty())
-      awaitMatched(signal_writer_, 1 + count(casefile::STRUCTURE) + count(casefile::CONTROL));
+    if (role_ == casefile::AERO) awaitLoadsReaders(cmd);
+    // Sensors go to the orchestrator and every controller; actuators to it and the structures.
+    // Matching is per topic, not per kind: wait for each of them by name (our own reader, when
+    // we have one, is matched at once), or a volatile sample written before a remote reader
+    // matched never reaches it (seen under load: a controller waiting forever for sensors(0)).
+    if (!run_->channels.empty() || !run_->actuator_channels.empty()) {
+      auto readers = expectedWithRole(cmd, casefile::STRUCTURE);
+      for (auto& c : expectedWithRole(cmd, casefile::CONTROL)) readers.push_back(std::move(c));
+      awaitMatched(signal_writer_, readers, true);
+    }
     connectSignals();
     // The structure starts from its own initial state; aero and control need level 0 inputs.
     StepInputs in = isStructure() ? StepInputs{0, cmd.time, {}, {}} : gatherInputs(cmd, 0, cmd.time);
@@ -729,7 +756,8 @@ class Runtime {
     if (!run_->report_matched) {
       // The orchestrator matched our reader before it sent a command, but our report writer may
       // not have matched its reader yet (discovery is per endpoint).
-      waiter_.waitUntil([this] { return report_writer_.matchedReaders() >= 1; }, Clock::now() + 10s, 5ms);
+      waiter_.waitUntil([this] { return transport::coversAll(report_writer_.matchedParticipants(), {run_->orchestrator}); },
+                        Clock::now() + 10s, 5ms);
       run_->report_matched = true;
     }
     protocol::publish(report_writer_, protocol::StepReport{name(), cmd.tag, cmd.action, status, {}, wall, message});
@@ -760,6 +788,7 @@ class Runtime {
   Waiter& waiter_;
   const transport::Writer<swashplate_Participant>& announce_;
   transport::Reader<swashplate_Participant>& peers_;
+  std::map<std::string, dds_guid_t> peer_guids_;  // announced name -> its DDS participant
   transport::Reader<swashplate_RunConfig> config_reader_;
   transport::Reader<swashplate_StepCommand> command_reader_;
   transport::Writer<swashplate_StepReport> report_writer_;

@@ -4,6 +4,7 @@
 #include "hub/transport/dds_error.hpp"
 #include "hub/transport/domain.hpp"
 #include "hub/transport/entity.hpp"
+#include "hub/transport/matching.hpp"
 #include "hub/transport/qos.hpp"
 
 #include <fmt/format.h>
@@ -13,6 +14,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace swashplate::transport {
 
@@ -65,13 +67,17 @@ class Writer {
   }
 
   // Readers this writer will deliver to. Reliable delivery to a reader is guaranteed only once it
-  // is matched here, which is why the runtime waits for the expected count before step 0.
+  // is matched here. The count is per domain (other runs' readers count too): to wait for a run's
+  // own readers use matchedParticipants (hub/transport/matching.hpp).
   uint32_t matchedReaders() const {
     dds_publication_matched_status_t status{};
     check(dds_get_publication_matched_status(entity_.handle(), &status),
           fmt::format("publication matched status of '{}'", topic_name_));
     return status.current_count;
   }
+
+  // The DDS participants of the readers matched now, one entry per reader.
+  std::vector<dds_guid_t> matchedParticipants() const { return matchedReaderParticipants(entity_.handle()); }
 
   dds_entity_t handle() const noexcept { return entity_.handle(); }
   const std::string& topicName() const noexcept { return topic_name_; }

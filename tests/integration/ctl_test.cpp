@@ -59,7 +59,16 @@ TEST(Ctl, StatusPauseResumeSwapStopOnARunningRun) {
   PacedRun run(dir, pacedOscillator(), kDomain);
   ASSERT_TRUE(run.stepping()) << readFile(run.log);
 
-  const auto status = ctl("status", kDomain);
+  // RunStatus is refreshed every 0.5 s while stepping (docs/PROTOCOL.md), so the step it names
+  // lags by up to that much: wait for one that names a step past the first.
+  CommandResult status;
+  ASSERT_TRUE(eventually(
+      [&] {
+        status = ctl("status", kDomain);
+        return status.exit_code != 0 || stepIn(status.output, "step:") > 0;
+      },
+      10s))
+      << status.output;
   ASSERT_EQ(status.exit_code, 0) << status.output;
   EXPECT_TRUE(contains(status.output, "run split_oscillator")) << status.output;
   EXPECT_TRUE(contains(status.output, "state:    RUNNING")) << status.output;

@@ -55,6 +55,29 @@ TEST(Transport, KeepAllDeliversEveryStepInOrder) {
   for (int n = 0; n < kSteps; ++n) EXPECT_EQ(steps[static_cast<std::size_t>(n)], n);
 }
 
+// Two runs on one domain: a reader of another participant must not stand in for the one a
+// writer waits for (a matched-reader count would say "1 of 1" here).
+TEST(Transport, MatchedParticipantsNameWhoseReadersAreMatched) {
+  DomainParticipant writer_side(kDomain, "loopback"), wanted(kDomain, "loopback"), other_run(kDomain, "loopback");
+  protocol::Topics tw(writer_side), twanted(wanted), tother(other_run);
+  Writer<swashplate_SurfaceLoads> w(writer_side, tw.loads, QosProfile::StepData);
+  const dds_guid_t wanted_guid = participantGuid(wanted.handle()), other_guid = participantGuid(other_run.handle());
+  EXPECT_FALSE(sameGuid(wanted_guid, other_guid));
+  EXPECT_TRUE(sameGuid(participantGuid(w.handle()), participantGuid(writer_side.handle())));
+  Reader<swashplate_SurfaceLoads> r_other(other_run, tother.loads, QosProfile::StepData);
+  awaitMatch(w, 1);
+  EXPECT_EQ(w.matchedReaders(), 1u);
+  EXPECT_TRUE(coversAll(w.matchedParticipants(), {other_guid}));
+  EXPECT_FALSE(coversAll(w.matchedParticipants(), {wanted_guid}));
+  EXPECT_FALSE(coversAll(w.matchedParticipants(), {other_guid, wanted_guid}));
+  Reader<swashplate_SurfaceLoads> r_wanted(wanted, twanted.loads, QosProfile::StepData);
+  awaitMatch(w, 2);
+  const auto matched = w.matchedParticipants();
+  EXPECT_EQ(matched.size(), 2u);
+  EXPECT_TRUE(coversAll(matched, {wanted_guid, other_guid}));
+  EXPECT_TRUE(coversAll(matched, {}));
+}
+
 TEST(Transport, LatchedConfigReachesALateReader) {
   DomainParticipant p(kDomain, "loopback");
   protocol::Topics topics(p);
