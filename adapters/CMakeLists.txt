@@ -3,7 +3,7 @@ add_library(swashplate_adapters STATIC models.cpp testphysics/oscillator_servers
   kinematics/prescribed_rotor.cpp control/pd_controller.cpp aero/case_aero_inputs.cpp
   state_file.cpp)
 target_include_directories(swashplate_adapters PUBLIC ${SWASHPLATE_SOURCE_DIR})
-target_link_libraries(swashplate_adapters PUBLIC swashplate_runtime swashplate_case swashplate_testphysics swashplate_strip
+target_link_libraries(swashplate_adapters PUBLIC swashplate_runtime swashplate_case swashplate_testphysics swashplate_state_blob swashplate_strip
   PRIVATE swashplate_warnings)
 target_sources(swashplate_adapters PRIVATE aero/vlm_server.cpp)  # model "vlm"
 target_link_libraries(swashplate_adapters PUBLIC swashplate_vlm)

@@ -1,4 +1,4 @@
-// A server's checkpoint file: a state blob (solvers/aero/strip/state_blob.hpp) written whole or
+// A server's checkpoint file: a state blob (solvers/state/state_blob.hpp) written whole or
 // read whole. Shared by every server that implements CHECKPOINT/RESTORE (strip, vlm, multibody).
 #pragma once
 

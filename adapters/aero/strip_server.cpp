@@ -8,7 +8,7 @@
 #include "solvers/aero/strip/airfoil_table.hpp"
 #include "solvers/aero/strip/inflow.hpp"
 #include "solvers/aero/strip/rotor.hpp"
-#include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/aero/strip/strip_state.hpp"
 #include "solvers/aero/strip/strip_surface.hpp"
 
 #include <Eigen/Geometry>
@@ -59,7 +59,7 @@ struct Carried {
   double last_time = 0.0;        // s, time of the kinematics last evaluated
 };
 
-// Checkpoint file of one strip participant: <directory>/<name>.strip-state, a strip::StateBlob of
+// Checkpoint file of one strip participant: <directory>/<name>.strip-state, a state::StateBlob of
 // this kind and version (bump the version whenever the fields below change).
 constexpr std::string_view kStateKind = "strip-aero-server";
 constexpr std::uint32_t kStateVersion = 1;
@@ -154,7 +154,7 @@ class StripServer final : public runtime::Server {
   // At a step boundary: every section's Wagner (and dynamic-stall) states, the inflow states
   // (uniform/Drees lambda_i with its warm start, Pitt-Peters) and the time last evaluated.
   void checkpoint(const std::filesystem::path& directory) override {
-    strip::StateBlobWriter out(kStateKind, kStateVersion);
+    state::StateBlobWriter out(kStateKind, kStateVersion);
     out.u64(surfaces_.size());
     for (const Surface& s : surfaces_) strip::writeState(out, s.surface.saveState());
     out.f64(carried_.lambda_i);
@@ -176,7 +176,7 @@ class StripServer final : public runtime::Server {
   void restore(const std::filesystem::path& directory) override {
     const std::filesystem::path file = statePath(directory);
     const std::vector<std::uint8_t> bytes = readStateFile(file, name_);
-    strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
+    state::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
     in.count("surface count", surfaces_.size());
     std::vector<strip::StripSurfaceState> sections;
     for (const Surface& s : surfaces_) sections.push_back(strip::readStripSurfaceState(in, s.surface.stations().size()));
@@ -189,7 +189,7 @@ class StripServer final : public runtime::Server {
     }
     c.history_count = static_cast<int>(in.u64("lambda_i history count"));
     if (c.history_count < 0 || c.history_count > 3)
-      throw strip::StateBlobError(fmt::format("{}: lambda_i history count {} is not 0..3", file.string(), c.history_count));
+      throw state::StateBlobError(fmt::format("{}: lambda_i history count {} is not 0..3", file.string(), c.history_count));
     c.inflow_converged = in.flag("inflow converged");
     c.warned = in.flag("warned");
     c.pitt_peters = strip::readPittPetersState(in);

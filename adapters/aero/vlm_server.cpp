@@ -7,7 +7,7 @@
 #include "hub/protocol/layout.hpp"
 #include "solvers/aero/strip/airfoil_table.hpp"
 #include "solvers/aero/strip/rotor.hpp"
-#include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/state/state_blob.hpp"
 #include "solvers/aero/vlm/hover_relaxation.hpp"
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 #include "solvers/aero/vlm/uvlm_solver.hpp"
@@ -42,32 +42,32 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-// Checkpoint file of one vlm participant: <directory>/<name>.vlm-state, a strip::StateBlob (the
+// Checkpoint file of one vlm participant: <directory>/<name>.vlm-state, a state::StateBlob (the
 // shared versioned format: exact IEEE-754 bit patterns, errors naming byte and field) of this kind
 // and version. Bump the version whenever the fields written below change.
 constexpr std::string_view kStateKind = "vlm-aero-server";
 constexpr std::uint32_t kStateVersion = 1;
 
-void writeDoubles(strip::StateBlobWriter& out, const std::vector<double>& v) {
+void writeDoubles(state::StateBlobWriter& out, const std::vector<double>& v) {
   out.u64(v.size());
   for (const double x : v) out.f64(x);
 }
 
 // A list of doubles whose length the model fixes (`expected`), or, with expected = -1, any length
 // that fits in the blob (`limit` values: a corrupt count must not allocate beyond the file).
-std::vector<double> readDoubles(strip::StateBlobReader& in, std::string_view field, std::uint64_t expected,
+std::vector<double> readDoubles(state::StateBlobReader& in, std::string_view field, std::uint64_t expected,
                                 std::uint64_t limit) {
   const std::string count_field = std::string(field) + " count";
   const std::uint64_t n = expected == static_cast<std::uint64_t>(-1) ? in.u64(count_field) : in.count(count_field, expected);
   if (n > limit)
-    throw strip::StateBlobError(fmt::format("field '{}': count {} exceeds what the blob can hold ({} values)", field,
+    throw state::StateBlobError(fmt::format("field '{}': count {} exceeds what the blob can hold ({} values)", field,
                                             n, limit));
   std::vector<double> v(n);
   for (double& x : v) x = in.f64(field);
   return v;
 }
 
-void writeKinematics(strip::StateBlobWriter& out, const vlm::StationKinematics& k) {
+void writeKinematics(state::StateBlobWriter& out, const vlm::StationKinematics& k) {
   for (int a = 0; a < 3; ++a) out.f64(k.position[a]);
   out.f64(k.orientation.w());
   out.f64(k.orientation.x());
@@ -77,7 +77,7 @@ void writeKinematics(strip::StateBlobWriter& out, const vlm::StationKinematics& 
   for (int a = 0; a < 3; ++a) out.f64(k.angular_velocity[a]);
 }
 
-vlm::StationKinematics readKinematics(strip::StateBlobReader& in) {
+vlm::StationKinematics readKinematics(state::StateBlobReader& in) {
   vlm::StationKinematics k;
   for (int a = 0; a < 3; ++a) k.position[a] = in.f64("factored kinematics position");
   k.orientation.w() = in.f64("factored kinematics orientation w");
@@ -94,7 +94,7 @@ vlm::StationKinematics readKinematics(strip::StateBlobReader& in) {
 // the far wake attaches to a truncated wake), the bound circulation (the surface state), then the
 // step count, time, last dt and the kinematics of the factored lattice. The helical far wake is
 // built from these each evaluation, so it needs nothing of its own.
-void writeSolverState(strip::StateBlobWriter& out, const vlm::SolverState& s) {
+void writeSolverState(state::StateBlobWriter& out, const vlm::SolverState& s) {
   out.u64(s.wakes.size());
   for (std::size_t k = 0; k < s.wakes.size(); ++k) {
     const vlm::WakeState& w = s.wakes[k];
@@ -120,7 +120,7 @@ void writeSolverState(strip::StateBlobWriter& out, const vlm::SolverState& s) {
 
 // `stations` and `panels` per surface of the model restoring; `limit` bounds any count (values
 // the blob can hold). Sizes are checked here against the model, and again by restoreState.
-vlm::SolverState readSolverState(strip::StateBlobReader& in, const std::vector<std::size_t>& stations,
+vlm::SolverState readSolverState(state::StateBlobReader& in, const std::vector<std::size_t>& stations,
                                  const std::vector<std::size_t>& panels, std::uint64_t limit) {
   vlm::SolverState s;
   const std::size_t surfaces = in.count("surface count", stations.size());
@@ -130,7 +130,7 @@ vlm::SolverState readSolverState(strip::StateBlobReader& in, const std::vector<s
   for (std::size_t k = 0; k < surfaces; ++k) {
     vlm::WakeState& w = s.wakes[k];
     const std::uint64_t rows = in.u64("wake rows");
-    if (rows > limit) throw strip::StateBlobError(fmt::format("field 'wake rows': {} exceeds the blob", rows));
+    if (rows > limit) throw state::StateBlobError(fmt::format("field 'wake rows': {} exceeds the blob", rows));
     w.rows = static_cast<int>(rows);
     const std::uint64_t nodes = 3 * rows * (stations[k] + 1);
     const std::uint64_t rings = (rows > 0 ? rows - 1 : 0) * stations[k];
@@ -148,7 +148,7 @@ vlm::SolverState readSolverState(strip::StateBlobReader& in, const std::vector<s
   s.last_dt = in.f64("last dt");
   const std::uint64_t factored = in.u64("factored kinematics surface count");
   if (factored != 0 && factored != surfaces)
-    throw strip::StateBlobError(fmt::format("field 'factored kinematics surface count': {}, expected 0 or {}",
+    throw state::StateBlobError(fmt::format("field 'factored kinematics surface count': {}, expected 0 or {}",
                                             factored, surfaces));
   s.factored_kinematics.resize(factored);
   for (std::size_t k = 0; k < factored; ++k) {
@@ -341,7 +341,7 @@ class VlmServer final : public runtime::Server {
   // time last evaluated, whether it has stepped, the last VTK level). The orchestrator does not
   // send CHECKPOINT/RESTORE commands yet; the runtime hooks and this file are ready for it.
   void checkpoint(const std::filesystem::path& directory) override {
-    strip::StateBlobWriter out(kStateKind, kStateVersion);
+    state::StateBlobWriter out(kStateKind, kStateVersion);
     writeSolverState(out, solver_->saveState());
     out.flag(stepped_);
     out.f64(last_time_);
@@ -353,7 +353,7 @@ class VlmServer final : public runtime::Server {
   void restore(const std::filesystem::path& directory) override {
     const std::filesystem::path file = statePath(directory);
     const std::vector<std::uint8_t> bytes = readStateFile(file, name_);
-    strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
+    state::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
     std::vector<std::size_t> stations, panels;
     for (std::size_t k = 0; k < solver_->surfaceCount(); ++k) {
       stations.push_back(surfaces_[k].stations);
@@ -369,16 +369,16 @@ class VlmServer final : public runtime::Server {
       last_time = in.f64("last time");
       vtk_level = static_cast<std::int64_t>(in.u64("last vtk level"));
       in.finish();
-    } catch (const strip::StateBlobError& e) {
+    } catch (const state::StateBlobError& e) {
       // The reader names the file and byte; the count checks above name only the field.
       const std::string what = e.what();
       if (what.find(file.string()) != std::string::npos) throw;
-      throw strip::StateBlobError(fmt::format("{}: {}", file.string(), what));
+      throw state::StateBlobError(fmt::format("{}: {}", file.string(), what));
     }
     try {
       solver_->restoreState(state);
     } catch (const std::invalid_argument& e) {
-      throw strip::StateBlobError(fmt::format("{}: {}", file.string(), e.what()));
+      throw state::StateBlobError(fmt::format("{}: {}", file.string(), e.what()));
     }
     stepped_ = stepped;
     last_time_ = last_time;

@@ -5,7 +5,7 @@
 #include "adapters/structure/multibody_model.hpp"
 #include "case.pb.h"
 #include "hub/protocol/layout.hpp"
-#include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/state/state_blob.hpp"
 #include "solvers/structure/dynamic_solver.hpp"
 #include "solvers/structure/static_solver.hpp"
 
@@ -59,20 +59,20 @@ std::string unitOf(const cf::Multibody& config, const cf::MbSensor& s) {
 }
 
 // Checkpoint file of one multibody participant: <directory>/<name>.multibody-state, a state blob
-// (solvers/aero/strip/state_blob.hpp: exact IEEE-754 bit patterns, errors naming byte and field) of
+// (solvers/state/state_blob.hpp: exact IEEE-754 bit patterns, errors naming byte and field) of
 // this kind and version; bump the version whenever the fields written by checkpoint() change.
 constexpr std::string_view kStateKind = "multibody-structure-server";
 constexpr std::uint32_t kStateVersion = 1;
 
 // Fixed-size Eigen vectors and matrices (and node states) as counted lists of doubles.
 template <class T>
-void writeList(strip::StateBlobWriter& out, const std::vector<T>& values) {
+void writeList(state::StateBlobWriter& out, const std::vector<T>& values) {
   out.u64(values.size());
   for (const T& v : values)
     for (Eigen::Index i = 0; i < v.size(); ++i) out.f64(v.data()[i]);
 }
 template <class T>
-void readList(strip::StateBlobReader& in, std::string_view field, std::vector<T>& values, std::size_t expected) {
+void readList(state::StateBlobReader& in, std::string_view field, std::vector<T>& values, std::size_t expected) {
   in.count(std::string(field) + " count", expected);
   values.resize(expected);
   for (T& v : values)
@@ -175,7 +175,7 @@ class MultibodyServer final : public runtime::Server {
   void checkpoint(const std::filesystem::path& directory) override {
     const structure::StructuralModel::CarriedState c = built_.model->carriedState();
     const structure::DynamicSolver::CarriedState d = solver_->carriedState();
-    strip::StateBlobWriter out(kStateKind, kStateVersion);
+    state::StateBlobWriter out(kStateKind, kStateVersion);
     out.u64(c.state.size());
     for (const structure::NodeState& n : c.state) {
       for (Eigen::Index i = 0; i < 3; ++i) out.f64(n.position(i));
@@ -206,7 +206,7 @@ class MultibodyServer final : public runtime::Server {
   void restore(const std::filesystem::path& directory) override {
     const std::filesystem::path file = statePath(directory);
     const std::vector<std::uint8_t> bytes = readStateFile(file, owner());
-    strip::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
+    state::StateBlobReader in(bytes, kStateKind, kStateVersion, file.string());
     structure::StructuralModel::CarriedState c = built_.model->carriedState();  // sizes of this model
     structure::DynamicSolver::CarriedState d = solver_->carriedState();
     in.count("node count", c.state.size());

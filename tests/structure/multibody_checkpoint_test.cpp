@@ -3,7 +3,7 @@
 // case's distributed loads (Multibody.distributed_loads) reaching the model, with their errors.
 #include "adapters/structure/multibody_model.hpp"
 #include "adapters/structure/multibody_server.hpp"
-#include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/state/state_blob.hpp"
 #include "solvers/structure/static_solver.hpp"
 #include "tests/structure/multibody_test_support.hpp"
 
@@ -157,7 +157,7 @@ TEST(MultibodyCheckpoint, BadBlobsAreRefusedByByteAndField) {
 
   // Another kind of blob (a strip server's).
   {
-    strip::StateBlobWriter other("strip-aero-server", 1);
+    state::StateBlobWriter other("strip-aero-server", 1);
     other.f64(1.0);
     rewrite(std::vector<char>(other.bytes().begin(), other.bytes().end()));
     const std::string e = refusal(*run.server, dir);

@@ -7,7 +7,7 @@
 #include "hub/case/case_files.hpp"
 #include "hub/case/case_loader.hpp"
 #include "hub/case/case_validation.hpp"
-#include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/state/state_blob.hpp"
 #include "tests/support/server_lockstep.hpp"
 
 #include <gtest/gtest.h>
@@ -90,7 +90,7 @@ TEST(VlmServer, RestoreRefusesWrongKindVersionAndTruncation) {
   EXPECT_TRUE(contains(e, "aero.vlm-state")) << e;
   // Another model's state (the strip server's kind).
   {
-    strip::StateBlobWriter other("strip-aero-server", 1);
+    state::StateBlobWriter other("strip-aero-server", 1);
     other.u64(4);
     const auto& b = other.bytes();
     writeBytes(file, std::vector<char>(b.begin(), b.end()));
@@ -99,7 +99,7 @@ TEST(VlmServer, RestoreRefusesWrongKindVersionAndTruncation) {
   EXPECT_TRUE(contains(e, "aero.vlm-state: byte 8, field 'kind'")) << e;
   // Another version of this kind.
   {
-    strip::StateBlobWriter other("vlm-aero-server", 2);
+    state::StateBlobWriter other("vlm-aero-server", 2);
     const auto& b = other.bytes();
     writeBytes(file, std::vector<char>(b.begin(), b.end()));
   }

@@ -6,10 +6,10 @@ add_library(swashplate_strip STATIC
   section.cpp
   inflow.cpp
   strip_surface.cpp
-  state_blob.cpp
+  strip_state.cpp
   rotor.cpp)
 target_include_directories(swashplate_strip PUBLIC ${SWASHPLATE_SOURCE_DIR})
 # Eigen types appear in the public headers, so consumers need Eigen too.
-target_link_libraries(swashplate_strip PUBLIC Eigen3::Eigen PRIVATE swashplate_warnings)
+target_link_libraries(swashplate_strip PUBLIC Eigen3::Eigen swashplate_state_blob PRIVATE swashplate_warnings)
 
 add_subdirectory(tests)

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "solvers/aero/strip/section.hpp"
-#include "solvers/aero/strip/state_blob.hpp"
+#include "solvers/aero/strip/strip_state.hpp"
 #include "solvers/aero/strip/strip_surface.hpp"
 
 namespace swashplate::strip {
@@ -219,12 +219,12 @@ TEST(StripSurfaceTest, StateBlobRestoresAFreshSurfaceBitForBit) {
   const auto& st = wagnerStations();
   StripSurface original(st, Atmosphere{}, wagnerOptions());
   stepThrough(original, 0, 30);
-  StateBlobWriter writer("strip-surface-test", 3);
+  state::StateBlobWriter writer("strip-surface-test", 3);
   writeState(writer, original.saveState());
   const std::vector<std::uint8_t> blob = writer.bytes();
 
   StripSurface fresh(st, Atmosphere{}, wagnerOptions());
-  StateBlobReader reader(blob, "strip-surface-test", 3, "test blob");
+  state::StateBlobReader reader(blob, "strip-surface-test", 3, "test blob");
   fresh.restoreState(readStripSurfaceState(reader, st.size()));
   reader.finish();
   for (int n = 31; n <= 60; ++n) {
@@ -241,10 +241,10 @@ TEST(StripSurfaceTest, StateBlobRestoresAFreshSurfaceBitForBit) {
   const auto error = [&](std::vector<std::uint8_t> bytes, std::string_view kind, std::uint32_t version,
                          std::size_t stations) -> std::string {
     try {
-      StateBlobReader r(bytes, kind, version, "ckpt/aero.strip");
+      state::StateBlobReader r(bytes, kind, version, "ckpt/aero.strip");
       readStripSurfaceState(r, stations);
       r.finish();
-    } catch (const StateBlobError& e) {
+    } catch (const state::StateBlobError& e) {
       return e.what();
     }
     return "(no error)";

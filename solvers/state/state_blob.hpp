@@ -1,5 +1,6 @@
-// Versioned byte blobs of strip-model state, for checkpoints and for the restores of implicit
-// coupling (go back to the start of a step and advance it again).
+// Versioned byte blobs of solver state, for checkpoints and for the restores of implicit coupling
+// (go back to the start of a step and advance it again). Every server's state file is one
+// (adapters/state_file.hpp): the strip, vortex-lattice and multibody servers all write them.
 //
 // Layout: the magic "SWSPSTAT", a kind string (length-prefixed: which model wrote it), a format
 // version (u32), then the fields in write order. Numbers are stored as their 8-byte IEEE-754 bit
@@ -19,11 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "solvers/aero/strip/inflow.hpp"
-#include "solvers/aero/strip/section.hpp"
-#include "solvers/aero/strip/strip_surface.hpp"
-
-namespace swashplate::strip {
+namespace swashplate::state {
 
 class StateBlobError : public std::runtime_error {
  public:
@@ -63,12 +60,4 @@ class StateBlobReader {
   std::size_t offset_ = 0;
 };
 
-// The strip library's stateful pieces. Each reader expects the counts of the model it restores.
-void writeState(StateBlobWriter& out, const SectionState& state);
-SectionState readSectionState(StateBlobReader& in);
-void writeState(StateBlobWriter& out, const StripSurfaceState& state);
-StripSurfaceState readStripSurfaceState(StateBlobReader& in, std::size_t stations);
-void writeState(StateBlobWriter& out, const PittPetersState& state);
-PittPetersState readPittPetersState(StateBlobReader& in);
-
-}  // namespace swashplate::strip
+}  // namespace swashplate::state
