@@ -146,9 +146,11 @@ class Runtime {
     waiter_.watch(peers_.condition(), [this] { drainPeers(); });
     waiter_.watch(config_reader_.condition(), [this] {
       config_reader_.take([this](const swashplate_RunConfig& c, const dds_sample_info_t& info) {
-        // The one being served is not served again; any other is the next run (latest wins).
+        // The one being served is not served again. Any other may be the next run: kept per
+        // orchestrator (its writer; the latest of each), since with several runs on the domain
+        // the configurations of runs without this server's name arrive too, in any order.
         if (run_ && info.publication_handle == run_->config_writer) return;
-        pending_config_ = PendingConfig{protocol::decode(c), info.publication_handle};
+        pending_configs_.insert_or_assign(info.publication_handle, PendingConfig{protocol::decode(c), info.publication_handle});
       });
     });
     const auto drain_commands = [this] {
@@ -244,8 +246,8 @@ class Runtime {
         [this] {
           checkStop();
           // One that arrived while the last run went on may be from an orchestrator gone since.
-          if (pending_config_ && !config_reader_.writerParticipant(pending_config_->writer)) pending_config_.reset();
-          return pending_config_.has_value();
+          std::erase_if(pending_configs_, [this](const auto& entry) { return !config_reader_.writerParticipant(entry.first); });
+          return !pending_configs_.empty();
         },
         deadline);
     if (!got)
@@ -254,18 +256,25 @@ class Runtime {
                              served > 0 ? "further " : "", options_.config_timeout.count(), options_.domain)};
   }
 
-  // Fresh per-run state for the pending configuration. False when the case has no participant of
-  // this server's name: that run is not this server's, and it keeps waiting.
+  // Fresh per-run state for a pending configuration that names this server. The others are not
+  // this server's runs: each is dropped with a note, and the server keeps waiting when none is
+  // left. A configuration that does not parse is served, so that INITIALIZE reports the error.
   bool startRun() {
-    PendingConfig pending = std::move(*pending_config_);
-    pending_config_.reset();
-    casefile::Case parsed;
-    if (parsed.ParseFromString(pending.config.case_pb) &&
-        std::none_of(parsed.participants().begin(), parsed.participants().end(),
-                     [&](const auto& p) { return p.name() == name(); })) {
-      spdlog::info("{}: run '{}' has no participant named '{}'; not serving it", name(), parsed.name(), name());
-      return false;
+    std::optional<PendingConfig> chosen;
+    for (auto it = pending_configs_.begin(); it != pending_configs_.end() && !chosen;) {
+      PendingConfig pending = std::move(it->second);
+      it = pending_configs_.erase(it);
+      casefile::Case parsed;
+      if (parsed.ParseFromString(pending.config.case_pb) &&
+          std::none_of(parsed.participants().begin(), parsed.participants().end(),
+                       [&](const auto& p) { return p.name() == name(); })) {
+        spdlog::info("{}: run '{}' has no participant named '{}'; not serving it", name(), parsed.name(), name());
+        continue;
+      }
+      chosen = std::move(pending);
     }
+    if (!chosen) return false;
+    PendingConfig pending = std::move(*chosen);
     const auto orchestrator = config_reader_.writerParticipant(pending.writer);
     if (!orchestrator) return false;  // its orchestrator has gone already
     run_ = std::make_unique<RunState>();
@@ -804,7 +813,7 @@ class Runtime {
   casefile::Role role_ = casefile::ROLE_UNSPECIFIED;
 
   // Across runs: what the readers hold until a run asks for it.
-  std::optional<PendingConfig> pending_config_;
+  std::map<dds_instance_handle_t, PendingConfig> pending_configs_;  // by the orchestrator's RunConfig writer
   std::deque<Command> commands_;
   std::map<dds_instance_handle_t, dds_guid_t> writer_participants_;  // command writer -> its DDS participant
   std::map<std::string, std::vector<protocol::Channel>> peer_directories_;

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <thread>
 #include <cstdlib>
 #include <utility>
 #include <sys/wait.h>
@@ -172,6 +173,40 @@ TEST(ServerDaemon, ServesConsecutiveRunsWithFreshState) {
   ASSERT_TRUE(daemon.waitFor(10s));
   EXPECT_TRUE(WIFEXITED(*daemon.status()) && WEXITSTATUS(*daemon.status()) == 128 + SIGTERM)
       << launcher::describeStatus(*daemon.status());
+}
+
+// A daemon that starts while two runs wait on its domain gets both run configurations and serves
+// the one that names it. (The runtime once kept only the latest configuration: when both arrived
+// in one take with the other run's last, the run with its name was lost, as in CI's
+// Ctl.SeveralRunsOnOneDomainNeedRun. That needs both in one take, which this test cannot force;
+// it covers the daemon's choice, not that race.)
+TEST(ServerDaemon, ServesItsRunAmongSeveralOnTheDomain) {
+  TempDir dir("daemon-pick");
+  const int domain = 31;
+  const auto start = [&](const std::string& name, const std::string& text) {
+    writeFile(dir / (name + ".case"), text);
+    return startSwashplate(name, {"run", (dir / (name + ".case")).string(), "--output", (dir / name).string(),
+                                  "--domain", std::to_string(domain), "-q"},
+                           dir / (name + ".log"));
+  };
+  // Both wait for an external aero server: "mass2" (this daemon) and "aero" (never started).
+  auto other = start("other", nullCase(1, 0.3, "", "", /*aero_external=*/true));
+  auto mine = start("mine", oscillatorCase("SERIAL", 1e-3, 0.3, /*aero_external=*/true));
+  ASSERT_TRUE(eventually([&] { return std::filesystem::exists(dir / "mine" / "manifest.json") &&
+                                      std::filesystem::exists(dir / "other" / "manifest.json"); },
+                         20s));
+  std::this_thread::sleep_for(500ms);  // both RunConfigs are out (published right after the manifest)
+  auto daemon = startSwashplate("mass2", {"serve", "aero", "--name", "mass2", "--domain", std::to_string(domain), "--once"},
+                                dir / "mass2.log");
+  ASSERT_TRUE(mine.waitFor(20s)) << readFile(dir / "mass2.log");
+  EXPECT_EQ(WEXITSTATUS(*mine.status()), 0) << readFile(dir / "mine.log") << readFile(dir / "mass2.log");
+  expectBitwiseEqual(readCsv(dir / "mine" / "histories.csv"),
+                     testphysics::runStaggered(kStructure, kAero, 1e-3, 300, Scheme::Serial));
+  EXPECT_EQ(manifestPids(dir / "mine" / "manifest.json").at("mass2"), daemon.pid());
+  ASSERT_TRUE(daemon.waitFor(10s)) << readFile(dir / "mass2.log");  // --once: it ends with its run
+  EXPECT_EQ(WEXITSTATUS(*daemon.status()), 0) << readFile(dir / "mass2.log");
+  other.signal(SIGTERM);  // still waiting for its "aero"
+  ASSERT_TRUE(other.waitFor(10s));
 }
 
 }  // namespace
