@@ -2,13 +2,15 @@
 per surface with the explicit serial scheme, against a DDS round trip measured by ddsperf
 ping-pong in the same run, with the payload of the kinematics sample and the hub's wake-up mode
 (waitset). Then an A/B of the coupling pipeline at 100 nodes, its modes alternated run by run:
-the session-3 protocol (`old`: no command lookahead, loads relayed by the orchestrator) against
-command lookahead, direct loads routing and both (`new`, the default). Prints tables, then
-`RESULT name=value` lines last.
+by default the session-3 protocol (`old`: no command lookahead, loads relayed by the
+orchestrator), session 4's default (`window1`: lookahead and direct loads, one command and one
+report per step) and the default (`new`: the same with step windows, commands and reports
+batched per window). Prints tables, then `RESULT name=value` lines last.
 
 Step time: the median interval between consecutive completed time levels (column `completed` of
-coupling_log.csv; with command lookahead the time from sending ADVANCE n no longer measures a
-step). Throughput: wall time of the stepping loop per step. Both after a warm-up tenth. `wall`
+coupling_log.csv: the latest of the servers' own completion times, StepReport.done_at, so it
+does not depend on when a batched report arrived; with command lookahead the time from sending
+ADVANCE n no longer measures a step). Throughput: wall time of the stepping loop per step. Both after a warm-up tenth. `wall`
 (the coupling log's column: ADVANCE n sent, or the level before complete when the command went
 ahead, to level n+1 complete) is printed too; without lookahead it is the session-3 figure."""
 
@@ -29,14 +31,17 @@ KINEMATICS_DOUBLES = 19  # per station, hub/protocol/layout.hpp
 LOADS_DOUBLES = 6
 
 # Coupling pipeline modes (environment of `swashplate run`, read by the orchestrator; docs/PROTOCOL.md).
-PIPELINE_VARIABLES = ("SWASHPLATE_LOOKAHEAD", "SWASHPLATE_DIRECT_LOADS", "SWASHPLATE_WAKE_ON_ALL")
+PIPELINE_VARIABLES = ("SWASHPLATE_LOOKAHEAD", "SWASHPLATE_DIRECT_LOADS", "SWASHPLATE_WAKE_ON_ALL", "SWASHPLATE_WINDOW")
 MODES = {
     "old": {"SWASHPLATE_LOOKAHEAD": "0", "SWASHPLATE_DIRECT_LOADS": "0"},  # session 3: relayed, no lookahead
     "relayed-lookahead": {"SWASHPLATE_DIRECT_LOADS": "0"},  # the default lookahead, loads relayed
     "relayed-lookahead1": {"SWASHPLATE_DIRECT_LOADS": "0", "SWASHPLATE_LOOKAHEAD": "1"},  # one command ahead
     "direct": {"SWASHPLATE_LOOKAHEAD": "0"},  # direct loads, no lookahead
     "direct-lookahead1": {"SWASHPLATE_LOOKAHEAD": "1"},  # direct loads, one command ahead
-    "new": {},  # the defaults: direct loads and the default lookahead
+    "window1": {"SWASHPLATE_WINDOW": "1"},  # session 4's default: one command and one report per step
+    "window4": {"SWASHPLATE_WINDOW": "4"},
+    "window64": {"SWASHPLATE_WINDOW": "64"},
+    "new": {},  # the defaults: direct loads, the default lookahead and step windows
     "masks-off": {"SWASHPLATE_WAKE_ON_ALL": "1"},  # the defaults without the waiters' wake masks
 }
 
@@ -124,19 +129,21 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--binary", required=True)
     ap.add_argument("--steps", type=int, default=4000)
-    ap.add_argument("--domain", type=int, default=200)
+    # One domain for everything (the hub's runs and ddsperf run one after another). 229: no
+    # committed test uses it, so the bench can run beside the test suite.
+    ap.add_argument("--domain", type=int, default=229)
     ap.add_argument("--ddsperf-seconds", type=int, default=4)
     ap.add_argument("--ab-rounds", type=int, default=3, help="A/B rounds of the pipeline modes at 100 nodes (0: none)")
-    ap.add_argument("--ab-modes", nargs="+", default=["old", "relayed-lookahead", "direct", "new"], choices=list(MODES),
+    ap.add_argument("--ab-modes", nargs="+", default=["old", "window1", "new"], choices=list(MODES),
                     help="modes alternated in each A/B round (the speedup needs 'old' and 'new')")
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000], help="nodes per surface (100 must be one)")
     args = ap.parse_args()
     results = []
     with tempfile.TemporaryDirectory(prefix="swashplate-bench-") as tmp:
         work = pathlib.Path(tmp)
-        for i, nodes in enumerate(args.sizes):
+        for nodes in args.sizes:
             hub = hub_step_us(args.binary, nodes, args.steps, args.domain, work, mode_env("new"))
-            rtt = ddsperf_rtt_us(nodes * KINEMATICS_DOUBLES * 8, args.domain + 1 + i, args.ddsperf_seconds)
+            rtt = ddsperf_rtt_us(nodes * KINEMATICS_DOUBLES * 8, args.domain, args.ddsperf_seconds)
             results.append((nodes, hub, rtt))
     print("Hub cost per coupled step, null physics, explicit serial scheme, loopback, waitset wake-up, "
           "default pipeline (direct loads, command lookahead)")
@@ -182,6 +189,11 @@ def main() -> None:
             # new against old: what the pipeline (lookahead and direct loads) bought
             name = "lookahead" if mode == "new" else mode.replace("-", "_")
             print(f"RESULT coupling_{name}_speedup_100={speedup:.2f}")
+        if "window1" in runs and "new" in runs:  # what step windows bought over session 4's default
+            for key, label in (("throughput", "window_speedup"), ("step", "window_step_speedup"), ("cpu_us", "window_cpu_ratio")):
+                ratio = (statistics.median(h[key] for h in runs["window1"]) /
+                         statistics.median(h[key] for h in runs["new"]))
+                print(f"RESULT coupling_{label}_100={ratio:.2f}")
     hub100 = next(h for n, h, r in results if n == 100)
     rtt100 = next(r for n, h, r in results if n == 100)
     print(f"RESULT coupling_step_over_rtt_100={hub100['step'] / rtt100:.2f}")

@@ -91,6 +91,22 @@ int lookaheadSetting() {
   return static_cast<int>(n);
 }
 
+// SWASHPLATE_WINDOW=W: ADVANCE commands cover windows of W steps, and servers batch their OK
+// reports per window (docs/PROTOCOL.md, "Step windows"); 1: one command and one report per step.
+// Only with command lookahead and direct loads routing (relayed loads put the orchestrator on
+// every step's path, so it needs every report at once).
+constexpr int kDefaultWindow = 16;
+
+int windowSetting() {
+  const char* v = std::getenv("SWASHPLATE_WINDOW");
+  if (v == nullptr || *v == '\0') return kDefaultWindow;
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (*end != '\0' || n < 1 || n > 1024)
+    throw std::runtime_error(fmt::format("SWASHPLATE_WINDOW='{}': expected a number of steps from 1 to 1024", v));
+  return static_cast<int>(n);
+}
+
 bool directLoadsSetting() {
   const char* v = std::getenv("SWASHPLATE_DIRECT_LOADS");
   if (v == nullptr || *v == '\0') return true;
@@ -98,6 +114,9 @@ bool directLoadsSetting() {
   if (s != "0" && s != "1") throw std::runtime_error(fmt::format("SWASHPLATE_DIRECT_LOADS='{}': expected 0 or 1", s));
   return s == "1";
 }
+
+// A step's answers: (command sequence number, step). A step window's command has one per step.
+using AnswerKey = std::pair<uint64_t, int32_t>;
 
 struct PeerState {
   protocol::Announcement announcement;
@@ -154,22 +173,33 @@ class Orchestrator {
         answered_by_loads_.insert(aero);
       }
     }
+    // Step windows need the lookahead (a window is sent ahead) and direct routing.
+    window_ = (lookahead_ > 0 && !loads_reader_) ? windowSetting() : 1;
     waiter_.watch(peers_.condition(), [this] { drainPeers(); });
     const auto drain_reports = [this] {
       report_reader_.take([this](const swashplate_StepReport& r, const dds_sample_info_t&) {
         auto report = protocol::decode(r);
         if (runtime::traceEnabled()) runtime::trace(kName, ("report:" + report.participant).c_str(), report.tag.step);
-        // Reports on commands whose rows are written are not needed any more.
-        if (report.tag.epoch != epoch_ || report.tag.seq <= settled_seq_) return;
+        // Reports on steps whose rows are written are not needed any more.
+        if (report.tag.epoch != epoch_ || keyOf(report.tag) <= settled_) return;
         // Any failed report stops the run, whichever outstanding command it answers.
         if (report.status != Status::Ok && !report_failure_)
           report_failure_ = ReportFailure{
               Abort{report.participant,
                     fmt::format("{} reported {}: {}", report.participant, protocol::toString(report.status), report.message),
                     1, report.tag.step},
-              report.tag.seq};
-        last_reports_[report.participant] = report;  // for `ctl status`
-        answers_[report.tag.seq][report.participant] = std::move(report);
+              keyOf(report.tag)};
+        // A batched report answers tag.step and the steps after it: one answer per step.
+        for (std::size_t i = 0; i <= report.later_wall_times.size(); ++i) {
+          protocol::StepReport one{report.participant, report.tag, report.action, report.status, {},
+                                   i == 0 ? report.wall_time : report.later_wall_times[i - 1], report.message, {}, {}};
+          one.tag.step += static_cast<int32_t>(i);
+          if (i < report.done_at.size()) one.done_at.push_back(report.done_at[i]);
+          const AnswerKey key = keyOf(one.tag);
+          if (key <= settled_) continue;
+          last_reports_[one.participant] = one;  // for `ctl status`
+          answers_[key][one.participant] = std::move(one);
+        }
       });
     };
     report_bit_ = waiter_.watch(report_reader_.condition(), drain_reports);
@@ -297,13 +327,13 @@ class Orchestrator {
         });
   }
 
-  // Everything that can end the run while we wait; throws Abort. A failed report on a command
-  // after `through_seq` is left to the caller (collect() first takes a step that is complete).
-  void checkRun(uint64_t through_seq = std::numeric_limits<uint64_t>::max()) {
+  // Everything that can end the run while we wait; throws Abort. A failed report on a step after
+  // `through` is left to the caller (collect() first takes a step that is complete).
+  void checkRun(AnswerKey through = {std::numeric_limits<uint64_t>::max(), std::numeric_limits<int32_t>::max()}) {
     if (signals_.stopRequested())
       throw Abort{"", fmt::format("interrupted by signal {}", signals_.stopSignal()), 128 + signals_.stopSignal()};
     if (duplicate_) throw *duplicate_;
-    if (report_failure_ && report_failure_->seq <= through_seq) throw report_failure_->abort;
+    if (report_failure_ && report_failure_->key <= through) throw report_failure_->abort;
     if (monitor_) {
       if (auto why = monitor_->check()) throw Abort{"", *why, 1};
     }
@@ -594,31 +624,61 @@ class Orchestrator {
     return case_.coupling().scheme() == casefile::PARALLEL ? protocol::Scheme::Parallel : protocol::Scheme::Serial;
   }
 
-  // Publishes a command; returns its sequence number. Every command carries the run's loads
-  // routing (empty: the structure reads coupled loads).
-  uint64_t send(Action action, int32_t step) {
+  // Publishes a command covering `steps` steps from `step` (a window: ADVANCE only); returns its
+  // sequence number. Every command carries the run's loads routing (empty: the structure reads
+  // coupled loads).
+  uint64_t send(Action action, int32_t step, int32_t steps = 1) {
     ++seq_;
     protocol::publish(command_writer_,
                       protocol::StepCommand{protocol::Tag{epoch_, step, 0, seq_}, timeOf(step), case_.time().dt(), action,
-                                            scheme(), servers_, loads_from_});
+                                            scheme(), servers_, loads_from_, steps});
     return seq_;
   }
 
-  // Sends every ADVANCE up to step `last` not sent yet (command lookahead: up to lookahead_
-  // steps ahead of the one being collected). Each server waits for the exact inputs of the
-  // command it holds, so an early command only waits in its reader.
-  void issueThrough(int64_t last) {
+  // Steps that must be out while step n is collected: the lookahead, and with step windows the
+  // window after the one holding n, so that servers finishing a window hold the next already.
+  int64_t ahead() const { return window_ > 1 ? std::max(lookahead_, window_) : lookahead_; }
+
+  // Sends every ADVANCE up to step `last` not sent yet, in windows of window_ steps (never past
+  // the run's last step). Each server waits for the exact inputs of each step it holds, so an
+  // early command only waits in its reader.
+  void issueThrough(int64_t last, int64_t steps) {
     while (issued_ < last) {
-      const auto m = static_cast<int32_t>(++issued_);
-      const uint64_t seq = send(Action::Advance, m);
-      issued_at_[m] = Issued{seq, Clock::now()};
-      runtime::trace(kName, "sent", m);
-      play(m + 1);
+      const auto first = static_cast<int32_t>(issued_ + 1);
+      const auto count = static_cast<int32_t>(std::min<int64_t>(window_, steps - first));
+      const uint64_t seq = send(Action::Advance, first, count);
+      const auto at = Clock::now();
+      for (int32_t m = first; m < first + count; ++m) {
+        issued_at_[m] = Issued{seq, at};
+        runtime::trace(kName, "sent", m);
+        play(m + 1);
+      }
+      issued_ = first + count - 1;
     }
   }
 
-  // Waits for every report on command `seq` and every output of time level `level`.
-  void collect(int32_t level, uint64_t seq, const char* what) {
+  static AnswerKey keyOf(const protocol::Tag& tag) { return {tag.seq, tag.step}; }
+
+  // When the answers `key` were all done: the latest of the servers' own completion times
+  // (StepReport.done_at, the DDS clock, mapped onto ours), so that a level's time does not depend
+  // on when a batched report arrived; the time of receipt (now) when a server gave none (an
+  // external program) or answered by its loads (relayed routing). Never later than now.
+  Clock::time_point completion(const AnswerKey& key) const {
+    const auto now = Clock::now();
+    const auto it = answers_.find(key);
+    if (it == answers_.end()) return now;
+    int64_t latest = std::numeric_limits<int64_t>::min();
+    for (const auto& s : servers_) {
+      const auto r = it->second.find(s);
+      if (r == it->second.end() || r->second.done_at.empty()) return now;
+      latest = std::max(latest, r->second.done_at.front());
+    }
+    return std::min(now, clock_anchor_ + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::nanoseconds(latest - dds_anchor_)));
+  }
+
+  // Waits for every report on step `key` and every output of time level `level`.
+  void collect(int32_t level, AnswerKey key, const char* what) {
     const protocol::TagKey want{epoch_, level, 0};
     const auto deadline = Clock::now() + secondsToDuration(case_.coupling().step_deadline());
     const auto data_in = [&] {
@@ -626,15 +686,15 @@ class Orchestrator {
              std::all_of(signal_producers_.begin(), signal_producers_.end(),
                          [&](const auto& p) { return signals_in_.has(p, want); });
     };
-    const auto& reports = answers_[seq];
+    const auto& reports = answers_[key];
     std::optional<Clock::time_point> grace;  // for this step, once a later command has failed
     const bool ok = waiter_.waitUntil(
         [&] {
-          checkRun(seq);
+          checkRun(key);
           // OK reports were not woken for while data was missing: take them now.
           const bool data = data_in();
           if (data && reports.size() < servers_.size()) waiter_.drain(report_bit_);
-          checkRun(seq);
+          checkRun(key);
           // An active aero server whose loads are relayed has answered once its loads of this
           // level are in: it publishes them only after a successful step, and its report (wall
           // time) follows them; the coupling-log row waits for it off the critical path
@@ -672,8 +732,9 @@ class Orchestrator {
   // Relays the active aero loads of level `level` to the structure (unless it reads them
   // directly), and prepares the rows that record the level. The rows are written by
   // flushRecord() right after the next command is sent, so file I/O overlaps the servers' work
-  // instead of delaying the step. `seq`: the command whose answers these are.
-  void accept(int32_t level, Clock::time_point t0, uint64_t seq) {
+  // instead of delaying the step. `answers`: the step whose answers these are; `done`: when the level was complete.
+  void accept(int32_t level, Clock::time_point t0, AnswerKey answers, Clock::time_point done) {
+    const uint64_t seq = answers.first;
     const protocol::TagKey want{epoch_, level, 0};
     for (const auto& surface : structure_surfaces_) {
       if (!loads_reader_) break;  // direct routing: nothing to relay
@@ -701,12 +762,12 @@ class Orchestrator {
       }
     }
     if (replay_) compare(level);
-    const auto done = Clock::now();
+    done = std::max(done, t0);  // server clocks on other hosts may be behind ours
     record.log = {static_cast<double>(level), timeOf(level), std::chrono::duration<double>(done - t0).count(),
                   level == 0 ? 0.0 : std::chrono::duration<double>(done - run_start_).count()};
     level_done_ = done;
-    record.seq = seq;
-    const auto& reports = answers_[seq];
+    record.key = answers;
+    const auto& reports = answers_[answers];
     for (const auto& s : servers_) {
       const auto it = reports.find(s);
       if (it == reports.end()) record.awaited.push_back({s, record.log.size()});
@@ -745,7 +806,7 @@ class Orchestrator {
   // that is stopping does not, and logs a wall time of 0 for a report that never came.
   void flushRecord(bool wait = true) {
     if (!pending_) return;
-    const auto& from = answers_[pending_->seq];
+    const auto& from = answers_[pending_->key];
     const auto reportOf = [&](const std::string& s) -> const protocol::StepReport* {
       const auto it = from.find(s);
       return it == from.end() ? nullptr : &it->second;
@@ -766,9 +827,9 @@ class Orchestrator {
     }
     for (const auto& [server, column] : pending_->awaited)
       if (const auto* r = reportOf(server)) pending_->log[column] = r->wall_time;
-    // The reports of this command and every earlier one are done with.
-    settled_seq_ = pending_->seq;
-    answers_.erase(answers_.begin(), answers_.upper_bound(settled_seq_));
+    // The reports of this step and every earlier one are done with.
+    settled_ = pending_->key;
+    answers_.erase(answers_.begin(), answers_.upper_bound(settled_));
     if (!pending_->history.empty()) outputs_.histories.row(pending_->history);
     if (!pending_->recording.empty()) recording_.row(pending_->recording);
     outputs_.couplingLog.row(pending_->log);
@@ -780,9 +841,9 @@ class Orchestrator {
     current_step_ = 0;
     const uint64_t seq = send(Action::Initialize, 0);
     play(0);
-    collect(0, seq, "INITIALIZE");
+    collect(0, {seq, 0}, "INITIALIZE");
     timing_ = StepTiming{};  // INITIALIZE has no release time
-    accept(0, t0, seq);
+    accept(0, t0, {seq, 0}, completion({seq, 0}));
   }
 
   bool paced() const noexcept { return period_ > 0; }
@@ -807,7 +868,7 @@ class Orchestrator {
       release = releaseTime(n);
       sleepToRelease(release);
     }
-    issueThrough(std::min<int64_t>(n + lookahead_, steps - 1));
+    issueThrough(std::min<int64_t>(n + ahead(), steps - 1), steps);
     current_step_ = n;
     const Issued issued = issued_at_.at(n);
     issued_at_.erase(n);
@@ -815,7 +876,8 @@ class Orchestrator {
     // command went ahead: with lookahead it is the interval between consecutive levels.
     const auto t0 = std::max(issued.at, level_done_);
     flushRecord();
-    collect(n + 1, issued.seq, "ADVANCE");
+    const AnswerKey key{issued.seq, n};
+    collect(n + 1, key, "ADVANCE");
     runtime::trace(kName, "collected", n);
     if (paced()) {
       const auto done = Clock::now();
@@ -825,7 +887,7 @@ class Orchestrator {
       jitters_.push_back(timing_.jitter);
       if (timing_.overrun) ++overruns_;
     }
-    accept(n + 1, t0, issued.seq);
+    accept(n + 1, t0, key, completion(key));
     runtime::trace(kName, "accepted", n);
     showProgress(n + 1, steps);
     const uint32_t fatal = case_.coupling().pacing().fatal_overruns();
@@ -884,9 +946,10 @@ class Orchestrator {
   void finish() {
     finishing_ = true;
     if (monitor_) monitor_->finishing();
-    const uint64_t seq = send(Action::Finish, static_cast<int32_t>(last_accepted_));
+    const auto step = static_cast<int32_t>(last_accepted_);
+    const uint64_t seq = send(Action::Finish, step);
     // Servers exit after FINISH; a missing goodbye is worth a warning, not a failed run.
-    const auto& goodbyes = answers_[seq];
+    const auto& goodbyes = answers_[{seq, step}];
     const bool ok = waiter_.waitUntil([&] { return goodbyes.size() >= servers_.size(); }, Clock::now() + 10s);
     if (!ok) spdlog::warn("not every server acknowledged FINISH");
     (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(2));
@@ -1007,20 +1070,25 @@ class Orchestrator {
   runtime::Waiter::Mask report_bit_ = 0, failed_report_bit_ = 0;
   std::map<std::string, PeerState> peers_by_name_;
   std::optional<Abort> duplicate_;
-  // Reports by command (seq), then participant: with lookahead several commands are open at once.
-  std::map<uint64_t, std::map<std::string, protocol::StepReport>> answers_;
+  // Reports by (command seq, step), then participant: with lookahead several commands are open
+  // at once, and a step window's command is answered step by step.
+  std::map<AnswerKey, std::map<std::string, protocol::StepReport>> answers_;
   std::map<std::string, protocol::StepReport> last_reports_;  // the latest report of each participant (status)
-  uint64_t settled_seq_ = 0;                 // reports on this command and earlier ones are done with
+  AnswerKey settled_{0, 0};                  // reports on this step and earlier ones are done with
   std::set<std::string> answered_by_loads_;  // active aero servers whose loads are relayed
   struct ReportFailure {
     Abort abort;
-    uint64_t seq;  // the command it answered
+    AnswerKey key;  // the step it answered
   };
   std::optional<ReportFailure> report_failure_;
   // Direct loads routing: (surface, active aero server) for every structure surface; empty when
   // the orchestrator relays them (SWASHPLATE_DIRECT_LOADS=0).
   std::vector<std::pair<std::string, std::string>> loads_from_;
   int lookahead_ = 0;     // ADVANCE commands sent ahead of the step being collected
+  int window_ = 1;        // steps per ADVANCE command (step windows; 1: one command per step)
+  // The DDS clock (servers' StepReport.done_at) against ours, read together once.
+  Clock::time_point clock_anchor_ = Clock::now();
+  int64_t dds_anchor_ = dds_time();
   int64_t issued_ = -1;   // the last ADVANCE sent
   struct Issued {
     uint64_t seq;
@@ -1034,7 +1102,7 @@ class Orchestrator {
   std::vector<std::string> signal_producers_;
   std::vector<std::pair<std::string, std::size_t>> recorded_;
   struct PendingRecord {
-    uint64_t seq = 0;             // the command whose answers it records
+    AnswerKey key{0, 0};          // the answers it records
     std::vector<std::pair<std::string, std::size_t>> awaited;  // reports still to come: server, log column
     std::vector<double> history;  // empty when this level is not recorded (history_interval)
     std::vector<double> log;

@@ -91,12 +91,15 @@ StepCommand decode(const swashplate_StepCommand& c) {
   for (uint32_t i = 0; i < c.expected._length; ++i) out.expected.push_back(str(c.expected._buffer[i]));
   for (uint32_t i = 0; i < c.loads_from._length; ++i)
     out.loads_from.emplace_back(str(c.loads_from._buffer[i].surface), str(c.loads_from._buffer[i].producer));
+  out.steps = c.steps > 1 ? c.steps : 1;
   return out;
 }
 
 StepReport decode(const swashplate_StepReport& r) {
   return StepReport{str(r.participant), decode(r.tag), static_cast<Action>(r.action), static_cast<Status>(r.status),
-                    copy(r.residuals), r.wall_time, str(r.message)};
+                    copy(r.residuals), r.wall_time, str(r.message), copy(r.later_wall_times),
+                    r.done_at._length == 0 ? std::vector<int64_t>{}
+                                           : std::vector<int64_t>(r.done_at._buffer, r.done_at._buffer + r.done_at._length)};
 }
 
 Announcement decode(const swashplate_Participant& p) {
@@ -159,14 +162,16 @@ void publish(const transport::Writer<swashplate_StepCommand>& w, const StepComma
   const swashplate_StepCommand c{encode(cmd.tag), cmd.time, cmd.dt, static_cast<swashplate_StepAction>(cmd.action),
                                  cmd.scheme == Scheme::Parallel ? swashplate_SCHEME_PARALLEL : swashplate_SCHEME_SERIAL,
                                  borrowSequence<dds_sequence_string>(expected),
-                                 borrowSequence<dds_sequence_swashplate_LoadsSource>(loads_from)};
+                                 borrowSequence<dds_sequence_swashplate_LoadsSource>(loads_from), cmd.steps};
   w.write(c);
 }
 
 void publish(const transport::Writer<swashplate_StepReport>& w, const StepReport& r) {
   const swashplate_StepReport c{borrow(r.participant), encode(r.tag), static_cast<swashplate_StepAction>(r.action),
                                 static_cast<swashplate_StepStatus>(r.status),
-                                borrowSequence<dds_sequence_double>(r.residuals), r.wall_time, borrow(r.message)};
+                                borrowSequence<dds_sequence_double>(r.residuals), r.wall_time, borrow(r.message),
+                                borrowSequence<dds_sequence_double>(r.later_wall_times),
+                                borrowSequence<dds_sequence_long_long>(r.done_at)};
   w.write(c);
 }
 

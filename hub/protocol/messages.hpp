@@ -86,6 +86,8 @@ struct StepCommand {
   // Direct loads routing (docs/PROTOCOL.md): surface -> the aero server whose SurfaceLoads the
   // structure reads; a surface not listed reads the orchestrator's CoupledLoads.
   std::vector<std::pair<std::string, std::string>> loads_from;
+  // ADVANCE: the steps this command covers, tag.step .. tag.step + steps - 1 (a step window).
+  int32_t steps = 1;
 
   // The producer whose loads of `surface` the structure reads for this command.
   const std::string& loadsProducer(const std::string& surface) const {
@@ -104,6 +106,9 @@ struct StepReport {
   std::vector<double> residuals;
   double wall_time = 0.0;
   std::string message;
+  // A batched report also answers the steps after tag.step (docs/PROTOCOL.md, "Step windows").
+  std::vector<double> later_wall_times;  // s, one per later step
+  std::vector<int64_t> done_at;          // ns, DDS clock: tag.step, then each later step; may be empty
 };
 
 struct Announcement {

@@ -5,6 +5,7 @@
 #include "hub/protocol/inbox.hpp"
 #include "hub/protocol/layout.hpp"
 #include "hub/runtime/node.hpp"
+#include "hub/runtime/report_batch.hpp"
 #include "hub/runtime/trace.hpp"
 #include "hub/runtime/waiter.hpp"
 #include "swashplate/schema_hash.hpp"
@@ -476,7 +477,30 @@ class Runtime {
                        [&](const std::string& p) { return run_->signal_inputs.has(p, want); });
   }
 
+  // A step window (ADVANCE covering several steps): each step in order, as soon as its inputs
+  // are in, its OK report held and the held ones written as one when the window ends (or by the
+  // batch's flusher, or before any other report). A failed step ends the window: the steps
+  // after it wait for inputs that never come, and FINISH ends that.
   void execute(const protocol::StepCommand& cmd) {
+    if (cmd.action != Action::Advance || cmd.steps <= 1) {
+      executeStep(cmd, false);
+      return;
+    }
+    protocol::StepCommand step = cmd;
+    step.steps = 1;
+    for (int32_t i = 0; i < cmd.steps; ++i) {
+      step.tag.step = cmd.tag.step + i;
+      // t_m = t_0 + m dt from the step index, as the orchestrator computes it (bit for bit).
+      step.time = i == 0 ? cmd.time
+                         : run_->case_.time().start() + static_cast<double>(step.tag.step) * run_->case_.time().dt();
+      if (!executeStep(step, true)) return;
+    }
+    reports_.flush();  // the window's reports, one sample
+  }
+
+  // One step; `hold`: an OK report waits in the batch (a step of a window). False when the step
+  // failed.
+  bool executeStep(const protocol::StepCommand& cmd, bool hold) {
     const auto t0 = Clock::now();
     try {
       if (!run_->config_error.empty()) throw StepFailure(run_->config_error);
@@ -506,8 +530,13 @@ class Runtime {
       // (the structure waits for them), the report, and sensors.
       if (produced) publishSurfaces(*produced);
       if (produced) publishActuators(*produced);
-      report(cmd, Status::Ok, "", wall);
+      const int64_t done = dds_time();
+      if (hold)
+        reports_.hold(protocol::StepReport{name(), cmd.tag, cmd.action, Status::Ok, {}, wall, "", {}, {}}, done);
+      else
+        report(cmd, Status::Ok, "", wall, done);
       if (produced) publishSignals(*produced);
+      return true;
     } catch (const Stop&) {
       throw;
     } catch (const NotSupported& e) {
@@ -516,6 +545,7 @@ class Runtime {
       spdlog::error("{}: {} step {} failed: {}", name(), protocol::toString(cmd.action), cmd.tag.step, e.what());
       report(cmd, Status::Failed, e.what(), seconds(Clock::now() - t0));
     }
+    return false;
   }
 
   static double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -725,14 +755,18 @@ class Runtime {
                       protocol::SignalSample{name(), protocol::ChannelKind::Actuator, p.tag, p.time, p.outputs.actuators});
   }
 
-  void report(const protocol::StepCommand& cmd, Status status, const std::string& message, double wall) {
+  // Any held (batched) reports go first: the orchestrator reads every server's reports in order.
+  // `done`: when the step was done (DDS clock, StepReport.done_at), 0 for none.
+  void report(const protocol::StepCommand& cmd, Status status, const std::string& message, double wall, int64_t done = 0) {
+    reports_.flush();
     if (!run_->report_matched) {
       // The orchestrator matched our reader before it sent a command, but our report writer may
       // not have matched its reader yet (discovery is per endpoint).
       waiter_.waitUntil([this] { return report_writer_.matchedReaders() >= 1; }, Clock::now() + 10s, 5ms);
       run_->report_matched = true;
     }
-    protocol::publish(report_writer_, protocol::StepReport{name(), cmd.tag, cmd.action, status, {}, wall, message});
+    protocol::publish(report_writer_, protocol::StepReport{name(), cmd.tag, cmd.action, status, {}, wall, message, {},
+                                                           done != 0 ? std::vector<int64_t>{done} : std::vector<int64_t>{}});
     trace(name().c_str(), "reported", cmd.tag.step);
   }
 
@@ -744,7 +778,7 @@ class Runtime {
                                         run_->config.run, run_->epoch);
     spdlog::warn("{}: refused another orchestrator's run: {}", name(), why);
     protocol::publish(report_writer_,
-                      protocol::StepReport{name(), c.command.tag, c.command.action, Status::Failed, {}, 0.0, why});
+                      protocol::StepReport{name(), c.command.tag, c.command.action, Status::Failed, {}, 0.0, why, {}, {}});
   }
 
   // A reliable writer delivers what it wrote before its participant is deleted only if the reader
@@ -765,6 +799,14 @@ class Runtime {
   transport::Writer<swashplate_StepReport> report_writer_;
   transport::Writer<swashplate_ChannelDirectory> directory_writer_;
   transport::Writer<swashplate_Signals> signal_writer_;
+  // Held OK reports of a step window, written within kMaxReportHold at the latest (after the
+  // report writer: the flusher thread stops before the writer goes).
+  static constexpr auto kMaxReportHold = std::chrono::milliseconds(10);
+  ReportBatch reports_{[this](const protocol::StepReport& r) {
+                         protocol::publish(report_writer_, r);
+                         trace(name().c_str(), "reported", r.tag.step);
+                       },
+                       kMaxReportHold};
   std::optional<transport::Writer<swashplate_SurfaceKinematics>> kinematics_writer_;
   std::optional<transport::Reader<swashplate_SurfaceLoads>> coupled_reader_;
   std::optional<transport::Reader<swashplate_SurfaceLoads>> direct_loads_reader_;  // structure, direct routing

@@ -61,27 +61,34 @@ TEST(OscillatorRun, ParallelMatchesInProcessReferenceBitwise) {
   expectBitwiseEqual(csv, testphysics::runStaggered(kStructure, kAero, 1e-3, 500, Scheme::Parallel));
 }
 
-// The coupling pipeline's settings (docs/PROTOCOL.md, "Loads routing" and "Command lookahead")
-// change when commands go out and who relays the loads, never a value: every combination gives
-// the in-process reference bit for bit, in both schemes. The orchestrator reads them from its
-// environment, which `swashplate run` inherits from the test.
+// The coupling pipeline's settings (docs/PROTOCOL.md, "Loads routing", "Command lookahead" and
+// "Step windows") change when commands and reports go out and who relays the loads, never a
+// value: every combination gives the in-process reference bit for bit, in both schemes. The
+// orchestrator reads them from its environment, which `swashplate run` inherits from the test.
+// Windows of 7 steps do not divide the 200 steps (the last window is short); 64 steps with one
+// command ahead still keep the next window out.
 TEST(OscillatorRun, EveryPipelineModeMatchesInProcessReferenceBitwise) {
   TempDir dir("osc-pipeline");
   struct Mode {
     const char* lookahead;
     const char* direct_loads;
+    const char* window;
   };
-  for (const Mode mode : {Mode{"0", "0"}, Mode{"1", "0"}, Mode{"0", "1"}, Mode{"3", "1"}}) {
+  for (const Mode mode : {Mode{"0", "0", "16"}, Mode{"1", "0", "16"}, Mode{"0", "1", "16"}, Mode{"3", "1", "1"},
+                          Mode{"2", "1", "7"}, Mode{"1", "1", "64"}}) {
     ::setenv("SWASHPLATE_LOOKAHEAD", mode.lookahead, 1);
     ::setenv("SWASHPLATE_DIRECT_LOADS", mode.direct_loads, 1);
+    ::setenv("SWASHPLATE_WINDOW", mode.window, 1);
     for (const auto& [name, scheme] : {std::pair{"SERIAL", Scheme::Serial}, std::pair{"PARALLEL", Scheme::Parallel}}) {
-      SCOPED_TRACE(fmt::format("{} lookahead {} direct loads {}", name, mode.lookahead, mode.direct_loads));
+      SCOPED_TRACE(fmt::format("{} lookahead {} direct loads {} window {}", name, mode.lookahead, mode.direct_loads,
+                               mode.window));
       const Csv csv = runOscillator(dir, name, 1e-3, 0.2, 3);
       expectBitwiseEqual(csv, testphysics::runStaggered(kStructure, kAero, 1e-3, 200, scheme));
     }
   }
   ::unsetenv("SWASHPLATE_LOOKAHEAD");
   ::unsetenv("SWASHPLATE_DIRECT_LOADS");
+  ::unsetenv("SWASHPLATE_WINDOW");
 }
 
 double maxErrorX1(const Csv& csv) {

@@ -1,5 +1,5 @@
 add_executable(transport_tests transport_test.cpp)
-target_link_libraries(transport_tests PRIVATE swashplate_protocol GTest::gtest_main swashplate_warnings)
+target_link_libraries(transport_tests PRIVATE swashplate_protocol GTest::gtest_main Threads::Threads swashplate_warnings)
 include(GoogleTest)
 gtest_discover_tests(transport_tests PROPERTIES TIMEOUT 60)
 

@@ -2,12 +2,14 @@
 // typed errors, and clean teardown (this binary also runs under valgrind: hub_transport_leaks).
 #include "hub/protocol/codec.hpp"
 #include "hub/protocol/inbox.hpp"
+#include "hub/runtime/report_batch.hpp"
 #include "hub/runtime/waiter.hpp"
 #include "hub/transport/waitset.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -197,7 +199,7 @@ TEST(Transport, WaiterWakesOnlyForItsMask) {
   });
 
   protocol::publish(reports, protocol::StepReport{"aero", protocol::Tag{1, 0, 0, 1}, protocol::Action::Advance,
-                                                  protocol::Status::Ok, {}, 0.0, ""});
+                                                  protocol::Status::Ok, {}, 0.0, "", {}, {}});
   WaitSet arrived(p);
   arrived.attach(report_reader.condition(), 0);
   ASSERT_EQ(arrived.wait(10s).size(), 1u) << "the report never arrived";
@@ -211,7 +213,7 @@ TEST(Transport, WaiterWakesOnlyForItsMask) {
                                [&] { return report_bit; }));
 
   const auto publish = [&](protocol::Action a) {
-    protocol::publish(commands, protocol::StepCommand{protocol::Tag{1, 0, 0, 1}, 0.0, 0.1, a, protocol::Scheme::Serial, {}, {}});
+    protocol::publish(commands, protocol::StepCommand{protocol::Tag{1, 0, 0, 1}, 0.0, 0.1, a, protocol::Scheme::Serial, {}, {}, 1});
   };
   WaitSet any_command(p);
   any_command.attach(command_reader.condition(), 0);
@@ -227,6 +229,84 @@ TEST(Transport, WaiterWakesOnlyForItsMask) {
   EXPECT_EQ(taken[0], protocol::Action::Advance);
   EXPECT_EQ(taken[1], protocol::Action::Finish);
   EXPECT_EQ(dds_triggered(finish_only), 0) << "nothing unread is left";
+}
+
+// Step windows (docs/PROTOCOL.md): a command's step count and a batched report's later steps
+// cross DDS intact, and a ReportBatch writes held reports as one sample, in step order.
+TEST(Transport, StepWindowsAndBatchedReportsCrossDds) {
+  DomainParticipant p(20, "loopback");
+  protocol::Topics topics(p);
+  Writer<swashplate_StepCommand> commands(p, topics.step_command, QosProfile::Command);
+  Reader<swashplate_StepCommand> command_reader(p, topics.step_command, QosProfile::Command);
+  Writer<swashplate_StepReport> reports(p, topics.step_report, QosProfile::Command);
+  Reader<swashplate_StepReport> report_reader(p, topics.step_report, QosProfile::Command);
+  awaitMatch(commands, 1);
+  awaitMatch(reports, 1);
+  protocol::publish(commands, protocol::StepCommand{protocol::Tag{7, 32, 0, 3}, 0.032, 0.001, protocol::Action::Advance,
+                                                    protocol::Scheme::Serial, {"s", "a"}, {{"blade", "a"}}, 16});
+  std::vector<protocol::StepReport> got;
+  {
+    runtime::ReportBatch batch([&](const protocol::StepReport& r) { protocol::publish(reports, r); }, 10s);
+    for (int32_t step = 32; step < 35; ++step)
+      batch.hold(protocol::StepReport{"a", protocol::Tag{7, step, 0, 3}, protocol::Action::Advance, protocol::Status::Ok,
+                                      {}, 0.5 + step, "", {}, {}},
+                 1000 + step);
+    EXPECT_EQ(batch.held(), 3u);
+    batch.flush();
+    EXPECT_EQ(batch.held(), 0u);
+  }
+  std::vector<protocol::StepCommand> cmds;
+  WaitSet ws(p);
+  ws.attach(command_reader.condition(), 0);
+  ws.attach(report_reader.condition(), 1);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((cmds.empty() || got.empty()) && std::chrono::steady_clock::now() < deadline) {
+    ws.wait(100ms);
+    command_reader.take([&](const swashplate_StepCommand& c, const dds_sample_info_t&) { cmds.push_back(protocol::decode(c)); });
+    report_reader.take([&](const swashplate_StepReport& r, const dds_sample_info_t&) { got.push_back(protocol::decode(r)); });
+  }
+  ASSERT_EQ(cmds.size(), 1u);
+  EXPECT_EQ(cmds[0].steps, 16);
+  EXPECT_EQ(cmds[0].tag.step, 32);
+  ASSERT_EQ(got.size(), 1u) << "three held reports go out as one sample";
+  EXPECT_EQ(got[0].tag.step, 32);
+  EXPECT_EQ(got[0].wall_time, 32.5);
+  EXPECT_EQ(got[0].later_wall_times, (std::vector<double>{33.5, 34.5}));
+  EXPECT_EQ(got[0].done_at, (std::vector<int64_t>{1032, 1033, 1034}));
+}
+
+// What a ReportBatch holds is written by its flusher thread once the hold time passes, without
+// a flush; a report that does not continue the held ones (another command) writes them first.
+TEST(ReportBatch, FlusherWritesHeldReportsAndBatchesOnlyConsecutiveSteps) {
+  std::mutex mutex;
+  std::vector<protocol::StepReport> written;
+  runtime::ReportBatch batch(
+      [&](const protocol::StepReport& r) {
+        std::lock_guard lock(mutex);
+        written.push_back(r);
+      },
+      20ms);
+  const auto held = [](uint64_t seq, int32_t step) {
+    return protocol::StepReport{"s", protocol::Tag{1, step, 0, seq}, protocol::Action::Advance, protocol::Status::Ok,
+                                {}, 0.0, "", {}, {}};
+  };
+  batch.hold(held(4, 10), 1);
+  batch.hold(held(4, 11), 2);
+  batch.hold(held(5, 12), 3);  // another command: steps 10-11 go out first
+  const auto count = [&] {
+    std::lock_guard lock(mutex);
+    return written.size();
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (count() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(batch.held(), 0u);
+  std::lock_guard lock(mutex);  // after held(): the flusher writes under the batch's lock, then takes this one
+  ASSERT_EQ(written.size(), 2u) << "the flusher never wrote the held report of step 12";
+  EXPECT_EQ(written[0].tag.step, 10);
+  EXPECT_EQ(written[0].done_at, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(written[1].tag.step, 12);
+  EXPECT_EQ(written[1].tag.seq, 5u);
+  EXPECT_TRUE(written[1].later_wall_times.empty());
 }
 
 }  // namespace
