@@ -29,6 +29,8 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 KINEMATICS_DOUBLES = 19  # per station, hub/protocol/layout.hpp
 LOADS_DOUBLES = 6
+# The Cyclone DDS profile of the hub's runs and of ddsperf (--dds-profile; default: the shipped loopback one).
+PROFILE = ROOT / "deploy/cyclonedds/loopback.xml"
 
 # Coupling pipeline modes (environment of `swashplate run`, read by the orchestrator; docs/PROTOCOL.md).
 PIPELINE_VARIABLES = ("SWASHPLATE_LOOKAHEAD", "SWASHPLATE_DIRECT_LOADS", "SWASHPLATE_WAKE_ON_ALL", "SWASHPLATE_WINDOW")
@@ -73,7 +75,8 @@ def run_case(binary: str, nodes: int, steps: int, domain: int, work: pathlib.Pat
     out = work / f"out_{nodes}_{steps}"
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
-    subprocess.run([binary, "run", str(case), "--output", str(out), "--domain", str(domain), "-q"], check=True,
+    subprocess.run([binary, "run", str(case), "--output", str(out), "--domain", str(domain), "-q", "--dds-profile",
+                    str(PROFILE)], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     elapsed = time.monotonic() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -108,7 +111,7 @@ def hub_step_us(binary: str, nodes: int, steps: int, domain: int, work: pathlib.
 
 def ddsperf_rtt_us(size: int, domain: int, seconds: int) -> float:
     """Median of ddsperf's per-second median round trips, ping-pong with waitsets."""
-    env = dict(os.environ, CYCLONEDDS_URI="file://" + str(ROOT / "deploy/cyclonedds/loopback.xml"),
+    env = dict(os.environ, CYCLONEDDS_URI="file://" + str(PROFILE),
                SWASHPLATE_DDS_LEASE="4 s")
     pong = subprocess.Popen(["ddsperf", "-i", str(domain), "-D", str(seconds + 3), "pong", "waitset"], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -126,6 +129,7 @@ def ddsperf_rtt_us(size: int, domain: int, seconds: int) -> float:
 
 
 def main() -> None:
+    global PROFILE
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--binary", required=True)
     ap.add_argument("--steps", type=int, default=4000)
@@ -137,7 +141,10 @@ def main() -> None:
     ap.add_argument("--ab-modes", nargs="+", default=["old", "window1", "new"], choices=list(MODES),
                     help="modes alternated in each A/B round (the speedup needs 'old' and 'new')")
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000], help="nodes per surface (100 must be one)")
+    ap.add_argument("--dds-profile", type=pathlib.Path, default=PROFILE,
+                    help="Cyclone DDS XML for the hub and ddsperf alike (A/B of DDS settings)")
     args = ap.parse_args()
+    PROFILE = args.dds_profile.resolve()
     results = []
     with tempfile.TemporaryDirectory(prefix="swashplate-bench-") as tmp:
         work = pathlib.Path(tmp)

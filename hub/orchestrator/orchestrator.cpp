@@ -272,6 +272,7 @@ class Orchestrator {
         advance(static_cast<int32_t>(n), steps);
       }
       flushRecord();
+      syncOutputs();
       finish();
       if (control_->stopped()) return stoppedByCtl();
       if (replay_ && mismatches_ > 0) {
@@ -508,6 +509,19 @@ class Orchestrator {
     }
     for (const auto& c : latency_controllers_) log.push_back({c + ".latency", "s"});
     outputs_.couplingLog = CsvWriter(outputs_.directory() / "coupling_log.csv", log);
+    // With step windows levels are accepted in bursts (one batched report per window): their rows
+    // go to disk once per burst, before the orchestrator waits again (syncOutputs).
+    const bool defer = window_ > 1;
+    outputs_.histories.deferFlush(defer);
+    outputs_.couplingLog.deferFlush(defer);
+    recording_.deferFlush(defer);
+  }
+
+  // Everything written so far to disk: before any wait, on a stop and at the end of the run.
+  void syncOutputs() {
+    outputs_.histories.flush();
+    outputs_.couplingLog.flush();
+    recording_.flush();
   }
 
   // ---- replay -----------------------------------------------------------------------------------
@@ -688,6 +702,7 @@ class Orchestrator {
     };
     const auto& reports = answers_[key];
     std::optional<Clock::time_point> grace;  // for this step, once a later command has failed
+    bool synced = false;
     const bool ok = waiter_.waitUntil(
         [&] {
           checkRun(key);
@@ -706,6 +721,10 @@ class Orchestrator {
           // can still finish it (in the parallel scheme the failure may overtake the last report
           // of this step): the level is taken if it completes within a grace of 1 s, and the run
           // stops naming the failed step either way.
+          if (!complete && !synced) {
+            syncOutputs();  // the rows accepted so far are on disk before this wait
+            synced = true;
+          }
           if (!complete && report_failure_) {
             if (!grace) grace = std::min(deadline, Clock::now() + 1s);
             if (Clock::now() >= *grace) throw report_failure_->abort;
@@ -966,6 +985,7 @@ class Orchestrator {
     spdlog::error("outputs so far are in {}", outputs_.directory().string());
     try {
       flushRecord(false);  // the last accepted step is kept
+      syncOutputs();
       finishing_ = true;
       if (monitor_) monitor_->finishing();
       // A run refused early (duplicate name, schema) may not have matched every announced server
@@ -998,7 +1018,12 @@ class Orchestrator {
   }
 
   BoundaryHooks boundaryHooks() {
-    return BoundaryHooks{[this] { checkRun(); }, [this] { flushRecord(); }, [this] { return participantStatus(); }};
+    return BoundaryHooks{[this] { checkRun(); },
+                         [this] {
+                           flushRecord();
+                           syncOutputs();
+                         },
+                         [this] { return participantStatus(); }};
   }
 
   // Every server of the run with its announcement and the last report the orchestrator holds.

@@ -31,7 +31,12 @@ void CsvWriter::row(const std::vector<double>& values) {
     line += fmt::format("{:.17g}", values[i]);  // round-trips exactly: runs are compared bit for bit
   }
   line += '\n';
-  if (std::fputs(line.c_str(), file_.get()) < 0 || std::fflush(file_.get()) != 0)
+  if (std::fputs(line.c_str(), file_.get()) < 0 || (!deferred_ && std::fflush(file_.get()) != 0))
+    throw std::runtime_error(fmt::format("cannot write '{}': {}", path_.string(), std::strerror(errno)));
+}
+
+void CsvWriter::flush() {
+  if (file_ && std::fflush(file_.get()) != 0)
     throw std::runtime_error(fmt::format("cannot write '{}': {}", path_.string(), std::strerror(errno)));
 }
 

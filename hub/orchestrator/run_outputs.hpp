@@ -23,6 +23,11 @@ class CsvWriter {
   CsvWriter(const std::filesystem::path& path, const std::vector<ColumnSpec>& columns, const std::string& preamble = "");
   void row(const std::vector<double>& values);
   bool isOpen() const noexcept { return file_ != nullptr; }
+  // Deferred: rows are flushed by flush() (the orchestrator calls it before it waits for anything,
+  // so what it has accepted is on disk whenever the run can stop), not each by itself; a burst of
+  // levels from batched reports then costs one write instead of one per row.
+  void deferFlush(bool defer) noexcept { deferred_ = defer; }
+  void flush();
 
  private:
   struct Closer {
@@ -31,6 +36,7 @@ class CsvWriter {
   std::unique_ptr<std::FILE, Closer> file_;
   std::filesystem::path path_;
   std::size_t width_ = 0;
+  bool deferred_ = false;
 };
 
 class RunOutputs {
