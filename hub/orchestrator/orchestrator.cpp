@@ -81,31 +81,25 @@ struct Abort {
 //                           of the structure reading them from the aero server directly.
 constexpr int kDefaultLookahead = 2;
 
-int lookaheadSetting() {
-  const char* v = std::getenv("SWASHPLATE_LOOKAHEAD");
-  if (v == nullptr || *v == '\0') return kDefaultLookahead;
-  char* end = nullptr;
-  const long n = std::strtol(v, &end, 10);
-  if (*end != '\0' || n < 0 || n > 64)
-    throw std::runtime_error(fmt::format("SWASHPLATE_LOOKAHEAD='{}': expected a number of steps from 0 to 64", v));
-  return static_cast<int>(n);
-}
-
 // SWASHPLATE_WINDOW=W: ADVANCE commands cover windows of W steps, and servers batch their OK
 // reports per window (docs/PROTOCOL.md, "Step windows"); 1: one command and one report per step.
 // Only with command lookahead and direct loads routing (relayed loads put the orchestrator on
 // every step's path, so it needs every report at once).
 constexpr int kDefaultWindow = 16;
 
-int windowSetting() {
-  const char* v = std::getenv("SWASHPLATE_WINDOW");
-  if (v == nullptr || *v == '\0') return kDefaultWindow;
+// A number of steps from the environment variable `name`, in [low, high]; `fallback` when unset.
+int stepsSetting(const char* name, int fallback, long low, long high) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return fallback;
   char* end = nullptr;
   const long n = std::strtol(v, &end, 10);
-  if (*end != '\0' || n < 1 || n > 1024)
-    throw std::runtime_error(fmt::format("SWASHPLATE_WINDOW='{}': expected a number of steps from 1 to 1024", v));
+  if (*end != '\0' || n < low || n > high)
+    throw std::runtime_error(fmt::format("{}='{}': expected a number of steps from {} to {}", name, v, low, high));
   return static_cast<int>(n);
 }
+
+int lookaheadSetting() { return stepsSetting("SWASHPLATE_LOOKAHEAD", kDefaultLookahead, 0, 64); }
+int windowSetting() { return stepsSetting("SWASHPLATE_WINDOW", kDefaultWindow, 1, 1024); }
 
 bool directLoadsSetting() {
   const char* v = std::getenv("SWASHPLATE_DIRECT_LOADS");

@@ -27,6 +27,26 @@ void awaitMatch(const W& writer, uint32_t n) {
   ASSERT_GE(writer.matchedReaders(), n);
 }
 
+// A command and a report writer with a reader each, in one participant, matched.
+struct ControlEndpoints {
+  explicit ControlEndpoints(uint32_t domain)
+      : p(domain, "loopback"),
+        topics(p),
+        commands(p, topics.step_command, QosProfile::Command),
+        command_reader(p, topics.step_command, QosProfile::Command),
+        reports(p, topics.step_report, QosProfile::Command),
+        report_reader(p, topics.step_report, QosProfile::Command) {
+    awaitMatch(commands, 1);
+    awaitMatch(reports, 1);
+  }
+  DomainParticipant p;
+  protocol::Topics topics;
+  Writer<swashplate_StepCommand> commands;
+  Reader<swashplate_StepCommand> command_reader;
+  Writer<swashplate_StepReport> reports;
+  Reader<swashplate_StepReport> report_reader;
+};
+
 TEST(Transport, KeepAllDeliversEveryStepInOrder) {
   DomainParticipant p(kDomain, "loopback");
   protocol::Topics topics(p);
@@ -175,14 +195,8 @@ TEST(Transport, GuardConditionWakesAWaitSet) {
 // in that reader until a wait that wants it starts. A query condition triggers only for the
 // samples its filter accepts. (Own domain: runtime::Waiter is what every server loop sleeps in.)
 TEST(Transport, WaiterWakesOnlyForItsMask) {
-  DomainParticipant p(95, "loopback");
-  protocol::Topics topics(p);
-  Writer<swashplate_StepCommand> commands(p, topics.step_command, QosProfile::Command);
-  Reader<swashplate_StepCommand> command_reader(p, topics.step_command, QosProfile::Command);
-  Writer<swashplate_StepReport> reports(p, topics.step_report, QosProfile::Command);
-  Reader<swashplate_StepReport> report_reader(p, topics.step_report, QosProfile::Command);
-  awaitMatch(commands, 1);
-  awaitMatch(reports, 1);
+  ControlEndpoints endpoints(95);
+  auto& [p, topics, commands, command_reader, reports, report_reader] = endpoints;
   runtime::Waiter waiter(p);
   std::vector<protocol::Action> taken;
   int report_drains = 0, reports_taken = 0;
@@ -234,14 +248,8 @@ TEST(Transport, WaiterWakesOnlyForItsMask) {
 // Step windows (docs/PROTOCOL.md): a command's step count and a batched report's later steps
 // cross DDS intact, and a ReportBatch writes held reports as one sample, in step order.
 TEST(Transport, StepWindowsAndBatchedReportsCrossDds) {
-  DomainParticipant p(20, "loopback");
-  protocol::Topics topics(p);
-  Writer<swashplate_StepCommand> commands(p, topics.step_command, QosProfile::Command);
-  Reader<swashplate_StepCommand> command_reader(p, topics.step_command, QosProfile::Command);
-  Writer<swashplate_StepReport> reports(p, topics.step_report, QosProfile::Command);
-  Reader<swashplate_StepReport> report_reader(p, topics.step_report, QosProfile::Command);
-  awaitMatch(commands, 1);
-  awaitMatch(reports, 1);
+  ControlEndpoints endpoints(20);
+  auto& [p, topics, commands, command_reader, reports, report_reader] = endpoints;
   protocol::publish(commands, protocol::StepCommand{protocol::Tag{7, 32, 0, 3}, 0.032, 0.001, protocol::Action::Advance,
                                                     protocol::Scheme::Serial, {"s", "a"}, {{"blade", "a"}}, 16});
   std::vector<protocol::StepReport> got;
