@@ -5,7 +5,9 @@ ping-pong in the same run, with the payload of the kinematics sample and the hub
 by default the session-3 protocol (`old`: no command lookahead, loads relayed by the
 orchestrator), session 4's default (`window1`: lookahead and direct loads, one command and one
 report per step) and the default (`new`: the same with step windows, commands and reports
-batched per window). Prints tables, then `RESULT name=value` lines last.
+batched per window). Prints tables, then `RESULT name=value` lines last; the headline
+`coupling_step_over_rtt_100` is the median step of every default-mode run at 100 nodes (the
+table's and the A/B's) over the median of ddsperf's round trip before and after the A/B.
 
 Step time: the median interval between consecutive completed time levels (column `completed` of
 coupling_log.csv: the latest of the servers' own completion times, StepReport.done_at, so it
@@ -201,9 +203,19 @@ def main() -> None:
                 ratio = (statistics.median(h[key] for h in runs["window1"]) /
                          statistics.median(h[key] for h in runs["new"]))
                 print(f"RESULT coupling_{label}_100={ratio:.2f}")
-    hub100 = next(h for n, h, r in results if n == 100)
-    rtt100 = next(r for n, h, r in results if n == 100)
-    print(f"RESULT coupling_step_over_rtt_100={hub100['step'] / rtt100:.2f}")
+    # The headline: one run is noisy on a shared machine, so the step is the median over every run
+    # of the default mode at 100 nodes (the table's and the A/B's), and the round trip the median
+    # of ddsperf before and after the A/B.
+    hub100 = [h for n, h, r in results if n == 100] + runs.get("new", [])
+    rtts = [r for n, h, r in results if n == 100]
+    if args.ab_rounds > 0:
+        rtts.append(ddsperf_rtt_us(100 * KINEMATICS_DOUBLES * 8, args.domain, args.ddsperf_seconds))
+    step100, rtt100 = statistics.median(h["step"] for h in hub100), statistics.median(rtts)
+    throughput100 = statistics.median(h["throughput"] for h in hub100)
+    print(f"100 nodes, default mode, {len(hub100)} runs: step median {step100:.1f} us, throughput {throughput100:.1f} us; "
+          f"ddsperf rtt {'/'.join(f'{r:.1f}' for r in rtts)} us (median {rtt100:.1f})")
+    print(f"RESULT coupling_throughput_over_rtt_100={throughput100 / rtt100:.2f}")
+    print(f"RESULT coupling_step_over_rtt_100={step100 / rtt100:.2f}")
 
 
 if __name__ == "__main__":
