@@ -109,25 +109,33 @@ TEST(RunFailures, FailedReportStopsCleanlyNamingParticipantAndStep) {
 // The same failure on the session-3 path (no command lookahead, loads relayed by the
 // orchestrator), and in the parallel scheme with lookahead, where the structure can finish step
 // 24 before the aero's failure of step 24 arrives and then waits for loads that never come:
-// FINISH must end that wait, and the named step and the kept levels must not change.
+// FINISH must end that wait, and the named step and the kept levels must not change. Step
+// windows of 7 put step 24 inside a window (21..27) in both schemes: the failed server's held OK
+// reports of 21..23 go out before its FAILED report, the other server's within the flush bound.
 TEST(RunFailures, FailedReportStopsCleanlyInEveryPipelineMode) {
   struct Mode {
     const char* scheme;
     const char* lookahead;
     const char* direct_loads;
+    const char* window;
     int domain;
   };
-  for (const Mode mode : {Mode{"SERIAL", "0", "0", 4}, Mode{"PARALLEL", "2", "1", 5}, Mode{"PARALLEL", "0", "0", 6}}) {
-    SCOPED_TRACE(std::string(mode.scheme) + " lookahead " + mode.lookahead + " direct loads " + mode.direct_loads);
+  for (const Mode mode : {Mode{"SERIAL", "0", "0", "16", 4}, Mode{"PARALLEL", "2", "1", "16", 5},
+                          Mode{"PARALLEL", "0", "0", "16", 6}, Mode{"PARALLEL", "2", "1", "1", 27},
+                          Mode{"SERIAL", "2", "1", "7", 25}, Mode{"PARALLEL", "2", "1", "7", 26}}) {
+    SCOPED_TRACE(std::string(mode.scheme) + " lookahead " + mode.lookahead + " direct loads " + mode.direct_loads +
+                 " window " + mode.window);
     TempDir dir("failed-mode");
     std::string text = nullCase(3, 1.0, "fail_at_step: 25");
     text.replace(text.find("scheme: SERIAL"), 14, std::string("scheme: ") + mode.scheme);
     writeFile(dir / "c.case", text);
     ::setenv("SWASHPLATE_LOOKAHEAD", mode.lookahead, 1);
     ::setenv("SWASHPLATE_DIRECT_LOADS", mode.direct_loads, 1);
+    ::setenv("SWASHPLATE_WINDOW", mode.window, 1);
     const auto r = runSwashplate(runArgs(dir, "c.case", mode.domain), 30s);
     ::unsetenv("SWASHPLATE_LOOKAHEAD");
     ::unsetenv("SWASHPLATE_DIRECT_LOADS");
+    ::unsetenv("SWASHPLATE_WINDOW");
     expectStoppedByAeroAtStep24(r, dir);
     // FINISH ended every server's wait (none needed the launcher's SIGTERM).
     EXPECT_FALSE(contains(r.output, "stopped by signal")) << r.output;
