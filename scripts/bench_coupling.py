@@ -2,13 +2,17 @@
 per surface with the explicit serial scheme, against a DDS round trip measured by ddsperf
 ping-pong in the same run, with the payload of the kinematics sample and the hub's wake-up mode
 (waitset). Then an A/B of the coupling pipeline at 100 nodes, its modes alternated run by run:
-the session-3 protocol (`old`: no command lookahead, loads relayed by the orchestrator) against
-command lookahead, direct loads routing and both (`new`, the default). Prints tables, then
-`RESULT name=value` lines last.
+by default the session-3 protocol (`old`: no command lookahead, loads relayed by the
+orchestrator), session 4's default (`window1`: lookahead and direct loads, one command and one
+report per step) and the default (`new`: the same with step windows, commands and reports
+batched per window). Prints tables, then `RESULT name=value` lines last; the headline
+`coupling_step_over_rtt_100` is the median step of every default-mode run at 100 nodes (the
+table's and the A/B's) over the median of ddsperf's round trip before and after the A/B.
 
 Step time: the median interval between consecutive completed time levels (column `completed` of
-coupling_log.csv; with command lookahead the time from sending ADVANCE n no longer measures a
-step). Throughput: wall time of the stepping loop per step. Both after a warm-up tenth. `wall`
+coupling_log.csv: the latest of the servers' own completion times, StepReport.done_at, so it
+does not depend on when a batched report arrived; with command lookahead the time from sending
+ADVANCE n no longer measures a step). Throughput: wall time of the stepping loop per step. Both after a warm-up tenth. `wall`
 (the coupling log's column: ADVANCE n sent, or the level before complete when the command went
 ahead, to level n+1 complete) is printed too; without lookahead it is the session-3 figure."""
 
@@ -27,16 +31,21 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 KINEMATICS_DOUBLES = 19  # per station, hub/protocol/layout.hpp
 LOADS_DOUBLES = 6
+# The Cyclone DDS profile of the hub's runs and of ddsperf (--dds-profile; default: the shipped loopback one).
+PROFILE = ROOT / "deploy/cyclonedds/loopback.xml"
 
 # Coupling pipeline modes (environment of `swashplate run`, read by the orchestrator; docs/PROTOCOL.md).
-PIPELINE_VARIABLES = ("SWASHPLATE_LOOKAHEAD", "SWASHPLATE_DIRECT_LOADS", "SWASHPLATE_WAKE_ON_ALL")
+PIPELINE_VARIABLES = ("SWASHPLATE_LOOKAHEAD", "SWASHPLATE_DIRECT_LOADS", "SWASHPLATE_WAKE_ON_ALL", "SWASHPLATE_WINDOW")
 MODES = {
     "old": {"SWASHPLATE_LOOKAHEAD": "0", "SWASHPLATE_DIRECT_LOADS": "0"},  # session 3: relayed, no lookahead
     "relayed-lookahead": {"SWASHPLATE_DIRECT_LOADS": "0"},  # the default lookahead, loads relayed
     "relayed-lookahead1": {"SWASHPLATE_DIRECT_LOADS": "0", "SWASHPLATE_LOOKAHEAD": "1"},  # one command ahead
     "direct": {"SWASHPLATE_LOOKAHEAD": "0"},  # direct loads, no lookahead
     "direct-lookahead1": {"SWASHPLATE_LOOKAHEAD": "1"},  # direct loads, one command ahead
-    "new": {},  # the defaults: direct loads and the default lookahead
+    "window1": {"SWASHPLATE_WINDOW": "1"},  # session 4's default: one command and one report per step
+    "window4": {"SWASHPLATE_WINDOW": "4"},
+    "window64": {"SWASHPLATE_WINDOW": "64"},
+    "new": {},  # the defaults: direct loads, the default lookahead and step windows
     "masks-off": {"SWASHPLATE_WAKE_ON_ALL": "1"},  # the defaults without the waiters' wake masks
 }
 
@@ -68,7 +77,8 @@ def run_case(binary: str, nodes: int, steps: int, domain: int, work: pathlib.Pat
     out = work / f"out_{nodes}_{steps}"
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
-    subprocess.run([binary, "run", str(case), "--output", str(out), "--domain", str(domain), "-q"], check=True,
+    subprocess.run([binary, "run", str(case), "--output", str(out), "--domain", str(domain), "-q", "--dds-profile",
+                    str(PROFILE)], check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     elapsed = time.monotonic() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -103,7 +113,7 @@ def hub_step_us(binary: str, nodes: int, steps: int, domain: int, work: pathlib.
 
 def ddsperf_rtt_us(size: int, domain: int, seconds: int) -> float:
     """Median of ddsperf's per-second median round trips, ping-pong with waitsets."""
-    env = dict(os.environ, CYCLONEDDS_URI="file://" + str(ROOT / "deploy/cyclonedds/loopback.xml"),
+    env = dict(os.environ, CYCLONEDDS_URI="file://" + str(PROFILE),
                SWASHPLATE_DDS_LEASE="4 s")
     pong = subprocess.Popen(["ddsperf", "-i", str(domain), "-D", str(seconds + 3), "pong", "waitset"], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -121,22 +131,28 @@ def ddsperf_rtt_us(size: int, domain: int, seconds: int) -> float:
 
 
 def main() -> None:
+    global PROFILE
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--binary", required=True)
     ap.add_argument("--steps", type=int, default=4000)
-    ap.add_argument("--domain", type=int, default=200)
+    # One domain for everything (the hub's runs and ddsperf run one after another). 229: no
+    # committed test uses it, so the bench can run beside the test suite.
+    ap.add_argument("--domain", type=int, default=229)
     ap.add_argument("--ddsperf-seconds", type=int, default=4)
     ap.add_argument("--ab-rounds", type=int, default=3, help="A/B rounds of the pipeline modes at 100 nodes (0: none)")
-    ap.add_argument("--ab-modes", nargs="+", default=["old", "relayed-lookahead", "direct", "new"], choices=list(MODES),
+    ap.add_argument("--ab-modes", nargs="+", default=["old", "window1", "new"], choices=list(MODES),
                     help="modes alternated in each A/B round (the speedup needs 'old' and 'new')")
     ap.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000], help="nodes per surface (100 must be one)")
+    ap.add_argument("--dds-profile", type=pathlib.Path, default=PROFILE,
+                    help="Cyclone DDS XML for the hub and ddsperf alike (A/B of DDS settings)")
     args = ap.parse_args()
+    PROFILE = args.dds_profile.resolve()
     results = []
     with tempfile.TemporaryDirectory(prefix="swashplate-bench-") as tmp:
         work = pathlib.Path(tmp)
-        for i, nodes in enumerate(args.sizes):
+        for nodes in args.sizes:
             hub = hub_step_us(args.binary, nodes, args.steps, args.domain, work, mode_env("new"))
-            rtt = ddsperf_rtt_us(nodes * KINEMATICS_DOUBLES * 8, args.domain + 1 + i, args.ddsperf_seconds)
+            rtt = ddsperf_rtt_us(nodes * KINEMATICS_DOUBLES * 8, args.domain, args.ddsperf_seconds)
             results.append((nodes, hub, rtt))
     print("Hub cost per coupled step, null physics, explicit serial scheme, loopback, waitset wake-up, "
           "default pipeline (direct loads, command lookahead)")
@@ -182,9 +198,24 @@ def main() -> None:
             # new against old: what the pipeline (lookahead and direct loads) bought
             name = "lookahead" if mode == "new" else mode.replace("-", "_")
             print(f"RESULT coupling_{name}_speedup_100={speedup:.2f}")
-    hub100 = next(h for n, h, r in results if n == 100)
-    rtt100 = next(r for n, h, r in results if n == 100)
-    print(f"RESULT coupling_step_over_rtt_100={hub100['step'] / rtt100:.2f}")
+        if "window1" in runs and "new" in runs:  # what step windows bought over session 4's default
+            for key, label in (("throughput", "window_speedup"), ("step", "window_step_speedup"), ("cpu_us", "window_cpu_ratio")):
+                ratio = (statistics.median(h[key] for h in runs["window1"]) /
+                         statistics.median(h[key] for h in runs["new"]))
+                print(f"RESULT coupling_{label}_100={ratio:.2f}")
+    # The headline: one run is noisy on a shared machine, so the step is the median over every run
+    # of the default mode at 100 nodes (the table's and the A/B's), and the round trip the median
+    # of ddsperf before and after the A/B.
+    hub100 = [h for n, h, r in results if n == 100] + runs.get("new", [])
+    rtts = [r for n, h, r in results if n == 100]
+    if args.ab_rounds > 0:
+        rtts.append(ddsperf_rtt_us(100 * KINEMATICS_DOUBLES * 8, args.domain, args.ddsperf_seconds))
+    step100, rtt100 = statistics.median(h["step"] for h in hub100), statistics.median(rtts)
+    throughput100 = statistics.median(h["throughput"] for h in hub100)
+    print(f"100 nodes, default mode, {len(hub100)} runs: step median {step100:.1f} us, throughput {throughput100:.1f} us; "
+          f"ddsperf rtt {'/'.join(f'{r:.1f}' for r in rtts)} us (median {rtt100:.1f})")
+    print(f"RESULT coupling_throughput_over_rtt_100={throughput100 / rtt100:.2f}")
+    print(f"RESULT coupling_step_over_rtt_100={step100 / rtt100:.2f}")
 
 
 if __name__ == "__main__":
