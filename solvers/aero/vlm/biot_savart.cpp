@@ -162,8 +162,7 @@ void accumulateRangesAvx2(const PreparedSegments& pre, const std::uint32_t* rang
                           double* uy, double* uz);
 }  // namespace detail
 
-PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model) {
-  PreparedSegments pre;
+void prepareSegments(const SegmentSoA& segments, CoreModel model, PreparedSegments& pre) {
   // The same loop either way; it lives in the AVX2 unit only so that both kernels read one layout.
   if (simdAvailable()) {
     detail::prepareSegmentsAvx2(segments, model, pre);
@@ -172,6 +171,11 @@ PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model) {
     pre.source = &segments;
     pre.g.resize(segments.size());
   }
+}
+
+PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model) {
+  PreparedSegments pre;
+  prepareSegments(segments, model, pre);
   return pre;
 }
 

@@ -84,6 +84,8 @@ struct PreparedSegments {
   std::size_t size() const { return g.size(); }
 };
 PreparedSegments prepareSegments(const SegmentSoA& segments, CoreModel model);
+// The same into `out`, reusing its storage (the tree code prepares its segments every evaluation).
+void prepareSegments(const SegmentSoA& segments, CoreModel model, PreparedSegments& out);
 
 
 // Adds to (ux, uy, uz)[i] the velocity the segments [ranges[2m], ranges[2m+1]), m < range_count,

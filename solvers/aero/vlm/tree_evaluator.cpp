@@ -112,16 +112,17 @@ void split(Octree& t, const std::vector<double>& px, const std::vector<double>& 
   }
 }
 
-Octree buildOctree(const std::vector<double>& px, const std::vector<double>& py, const std::vector<double>& pz,
-                   int leaf) {
-  Octree t;
+// Builds the octree of the points into t, reusing its storage and `scratch`.
+void buildOctree(const std::vector<double>& px, const std::vector<double>& py, const std::vector<double>& pz,
+                 int leaf, Octree& t, std::vector<std::uint32_t>& scratch) {
   const std::size_t n = px.size();
+  t.nodes.clear();
   t.order.resize(n);
   for (std::size_t i = 0; i < n; ++i) t.order[i] = static_cast<std::uint32_t>(i);
   Node root;
   root.end = static_cast<std::uint32_t>(n);
   t.nodes.push_back(root);
-  if (n == 0) return t;
+  if (n == 0) return;
   double lo[3] = {px[0], py[0], pz[0]}, hi[3] = {px[0], py[0], pz[0]};
   for (std::size_t i = 0; i < n; ++i) {
     lo[0] = std::min(lo[0], px[i]);
@@ -132,10 +133,9 @@ Octree buildOctree(const std::vector<double>& px, const std::vector<double>& py,
     hi[2] = std::max(hi[2], pz[i]);
   }
   const double half = 0.5 * std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-300});
-  std::vector<std::uint32_t> scratch(n);
+  scratch.resize(n);
   split(t, px, py, pz, scratch, 0, 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2]), half, leaf,
         0);
-  return t;
 }
 
 // A source cell: expansion centre, radius, largest core and the moments about the centre.
@@ -150,7 +150,8 @@ struct Cell {
   double t3[3][3] = {};              // [n][j] = M3_njkk
 };
 
-void cellMoments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Cell& c) {
+// Centre, radius and largest core of the cell of segments [begin, end).
+void cellGeometry(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Cell& c) {
   double cx = 0.0, cy = 0.0, cz = 0.0;
   for (std::uint32_t k = begin; k < end; ++k) {
     cx += 0.5 * (s.x1[k] + s.x2[k]);
@@ -167,6 +168,42 @@ void cellMoments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Ce
     const double b[3] = {s.x2[k] - c.x, s.y2[k] - c.y, s.z2[k] - c.z};
     rho2 = std::max({rho2, a[0] * a[0] + a[1] * a[1] + a[2] * a[2], b[0] * b[0] + b[1] * b[1] + b[2] * b[2]});
     core2 = std::max(core2, s.core2[k]);
+  }
+  c.rho = std::sqrt(rho2);
+  c.core = std::sqrt(core2);
+}
+
+// M2 and M3 from their sorted-index entries (j <= k <= l), and the trace T3.
+void symmetrizeMoments(Cell& c) {
+  for (int n = 0; n < 3; ++n) {
+    for (int j = 0; j < 3; ++j) {
+      for (int k2 = 0; k2 < j; ++k2) c.m2[n][j][k2] = c.m2[n][k2][j];
+    }
+    for (int j = 0; j < 3; ++j) {
+      for (int k2 = 0; k2 < 3; ++k2) {
+        for (int l2 = 0; l2 < 3; ++l2) {
+          int i0 = j, i1 = k2, i2 = l2;
+          if (i0 > i1) std::swap(i0, i1);
+          if (i1 > i2) std::swap(i1, i2);
+          if (i0 > i1) std::swap(i0, i1);
+          c.m3[n][j][k2][l2] = c.m3[n][i0][i1][i2];
+        }
+      }
+    }
+  }
+}
+
+void traceMoments(Cell& c) {
+  for (int n = 0; n < 3; ++n) {
+    for (int j = 0; j < 3; ++j) c.t3[n][j] = c.m3[n][j][0][0] + c.m3[n][j][1][1] + c.m3[n][j][2][2];
+  }
+}
+
+// A leaf's moments about its centre (cellGeometry first), from its segments.
+void leafMoments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Cell& c) {
+  for (std::uint32_t k = begin; k < end; ++k) {
+    const double a[3] = {s.x1[k] - c.x, s.y1[k] - c.y, s.z1[k] - c.z};
+    const double b[3] = {s.x2[k] - c.x, s.y2[k] - c.y, s.z2[k] - c.z};
     const double g = s.gamma[k];
     const double l[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     const double d[3] = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])};
@@ -185,26 +222,35 @@ void cellMoments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, Ce
       }
     }
   }
+  symmetrizeMoments(c);
+  traceMoments(c);
+}
+
+// Adds the moments of `child` (about its centre) to `parent` about the parent's centre (M2M):
+// with e = child centre - parent centre, the moments of (s + e) expand binomially,
+//   M1'_nj = M1_nj + M0_n e_j,  M2'_njk = M2_njk + M1_nj e_k + M1_nk e_j + M0_n e_j e_k,
+//   M3'_njkl = M3_njkl + (M2_njk e_l + M2_njl e_k + M2_nkl e_j)
+//              + (M1_nj e_k e_l + M1_nk e_j e_l + M1_nl e_j e_k) + M0_n e_j e_k e_l.
+// Exact: the moments of the segments are polynomial, so a parent's equal those summed over its
+// segments directly (to rounding), at a cost per child instead of per segment and level.
+void shiftAddMoments(const Cell& child, Cell& parent) {
+  const double e[3] = {child.x - parent.x, child.y - parent.y, child.z - parent.z};
   for (int n = 0; n < 3; ++n) {
+    const double m0 = child.m0[n];
+    parent.m0[n] += m0;
     for (int j = 0; j < 3; ++j) {
-      for (int k2 = 0; k2 < j; ++k2) c.m2[n][j][k2] = c.m2[n][k2][j];
-    }
-    // Fill M3 from its sorted-index entries (j <= k <= l).
-    for (int j = 0; j < 3; ++j) {
-      for (int k2 = 0; k2 < 3; ++k2) {
-        for (int l2 = 0; l2 < 3; ++l2) {
-          int i0 = j, i1 = k2, i2 = l2;
-          if (i0 > i1) std::swap(i0, i1);
-          if (i1 > i2) std::swap(i1, i2);
-          if (i0 > i1) std::swap(i0, i1);
-          c.m3[n][j][k2][l2] = c.m3[n][i0][i1][i2];
+      parent.m1[n][j] += child.m1[n][j] + m0 * e[j];
+      for (int k = 0; k < 3; ++k) {
+        parent.m2[n][j][k] += child.m2[n][j][k] + child.m1[n][j] * e[k] + child.m1[n][k] * e[j] + m0 * e[j] * e[k];
+        for (int l = 0; l < 3; ++l) {
+          parent.m3[n][j][k][l] += child.m3[n][j][k][l] + child.m2[n][j][k] * e[l] + child.m2[n][j][l] * e[k] +
+                                   child.m2[n][k][l] * e[j] + child.m1[n][j] * e[k] * e[l] +
+                                   child.m1[n][k] * e[j] * e[l] + child.m1[n][l] * e[j] * e[k] +
+                                   m0 * e[j] * e[k] * e[l];
         }
       }
     }
-    for (int j = 0; j < 3; ++j) c.t3[n][j] = c.m3[n][j][0][0] + c.m3[n][j][1][1] + c.m3[n][j][2][2];
   }
-  c.rho = std::sqrt(rho2);
-  c.core = std::sqrt(core2);
 }
 
 // The far field of a cell as one polynomial per output in R = x - X and 1/r^2, the constants and
@@ -303,15 +349,23 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
                                  _mm256_mul_pd(yy, rz), _mm256_mul_pd(zz, rx), _mm256_mul_pd(zz, ry),
                                  _mm256_mul_pd(xy, rz)};
         __m256d A[3], B[3];
+        // The polynomial dots do not depend on 1/r^2 and run as short independent chains (at most 5
+        // dependent FMAs) beside the divide and square root; only the Horner steps in 1/r^2 are
+        // serial. One long chain per output was latency-bound (measured 1.5x slower).
         for (int nn = 0; nn < 3; ++nn) {
           const int q = 3 + 24 * nn;
-          const __m256d d = dotAvx2(c, q + 14, rrr, 10, _mm256_setzero_pd());
-          const __m256d g = dotAvx2(c, q + 8, rr, 6, dotAvx2(c, q + 5, r3, 3, _mm256_mul_pd(d, ir2)));
-          const __m256d be = dotAvx2(c, q + 2, r3, 3, _mm256_fmadd_pd(g, ir2, broadcastAvx2(c, q + 1)));
+          const __m256d z = _mm256_setzero_pd();
+          const __m256d d3 = _mm256_add_pd(dotAvx2(c, q + 14, rrr, 5, z), dotAvx2(c, q + 19, rrr + 5, 5, z));
+          const __m256d d2 = _mm256_add_pd(dotAvx2(c, q + 5, r3, 3, dotAvx2(c, q + 8, rr, 2, z)),
+                                           dotAvx2(c, q + 10, rr + 2, 4, z));
+          const __m256d d1 = dotAvx2(c, q + 2, r3, 3, broadcastAvx2(c, q + 1));
+          const __m256d g = _mm256_fmadd_pd(d3, ir2, d2);
+          const __m256d be = _mm256_fmadd_pd(g, ir2, d1);
           A[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(be, ir2, broadcastAvx2(c, q)));
           const int p = 75 + 11 * nn;
-          const __m256d e = dotAvx2(c, p + 5, rr, 6, _mm256_setzero_pd());
-          const __m256d h = dotAvx2(c, p + 2, r3, 3, _mm256_fmadd_pd(e, ir2, broadcastAvx2(c, p + 1)));
+          const __m256d e = _mm256_add_pd(dotAvx2(c, p + 5, rr, 3, z), dotAvx2(c, p + 8, rr + 3, 3, z));
+          const __m256d h1 = dotAvx2(c, p + 2, r3, 3, broadcastAvx2(c, p + 1));
+          const __m256d h = _mm256_fmadd_pd(e, ir2, h1);
           B[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(h, ir2, broadcastAvx2(c, p)));
         }
         const __m256d vx = _mm256_add_pd(_mm256_fmsub_pd(ry, A[2], _mm256_mul_pd(rz, A[1])), B[0]);
@@ -371,6 +425,56 @@ inline void farField(const Cell& c, const double* p, double* u) {
   u[2] += kInvFourPi * (W[0][1] - W[1][0]);
 }
 
+// The upward pass from `node`: a leaf's geometry and moments from its segments, another cell's
+// from its children's (M2M; the radius is still the exact one, over its segments' end points),
+// then the cell's far-field coefficients (coefs null: the scalar far field). Cells above depth
+// kTaskDepth run their children as OpenMP tasks, so the pass needs no barrier per level.
+constexpr int kTaskDepth = 2;
+void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, std::uint32_t node,
+                int depth) {
+  const Node& n = t.nodes[node];
+  Cell& cell = cells[node];
+  cell = Cell{};
+  if (n.child_count == 0) {
+    cellGeometry(s, n.begin, n.end, cell);
+    leafMoments(s, n.begin, n.end, cell);
+  } else {
+    for (std::uint32_t k = 0; k < n.child_count; ++k) {
+      const std::uint32_t child = n.first_child + k;
+      if (depth < kTaskDepth) {
+#pragma omp task default(shared) firstprivate(child)
+        upwardPass(t, s, cells, coefs, child, depth + 1);
+      } else {
+        upwardPass(t, s, cells, coefs, child, depth + 1);
+      }
+    }
+    if (depth < kTaskDepth) {
+#pragma omp taskwait
+    }
+    cellGeometry(s, n.begin, n.end, cell);
+    for (std::uint32_t k = 0; k < n.child_count; ++k) shiftAddMoments(cells[n.first_child + k], cell);
+    traceMoments(cell);
+  }
+  if (coefs != nullptr) farCoefficients(cell, coefs[node]);
+}
+
+// Storage of one evaluation, kept per calling thread between evaluations: reallocating these
+// megabytes every call cost page faults (8% of a rotor run's profile).
+struct Workspace {
+  std::vector<double> mx, my, mz;
+  std::vector<std::uint32_t> src_scratch, tgt_scratch, groups;
+  Octree src, tgt;
+  SegmentSoA s;
+  PreparedSegments prepared;
+  std::vector<Cell> cells;
+  std::vector<FarCoefs> coefs;
+};
+
+Workspace& workspace() {
+  thread_local Workspace w;
+  return w;
+}
+
 }  // namespace
 
 TreeEvaluator::TreeEvaluator(const TreeOptions& options) : options_(options) {
@@ -411,45 +515,58 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     return;
   }
 
-  // Source tree over the midpoints; the segments are copied into tree order so that every cell is
-  // a contiguous range.
-  std::vector<double> mx(ns), my(ns), mz(ns);
-  for (std::size_t k = 0; k < ns; ++k) {
-    mx[k] = 0.5 * (segments.x1[k] + segments.x2[k]);
-    my[k] = 0.5 * (segments.y1[k] + segments.y2[k]);
-    mz[k] = 0.5 * (segments.z1[k] + segments.z2[k]);
-  }
-  const Octree src = buildOctree(mx, my, mz, options_.leaf_segments);
-  SegmentSoA s;
-  s.reserve(ns);
-  for (std::uint32_t k : src.order) {
-    const double a[3] = {segments.x1[k], segments.y1[k], segments.z1[k]};
-    const double b[3] = {segments.x2[k], segments.y2[k], segments.z2[k]};
-    s.push(a, b, segments.gamma[k], segments.core2[k]);
-  }
-  // Prepared once: the near field of every group runs on ranges of these, no copies.
-  // The near field runs the independent-segment kernel: a shared-node variant (|p - node| once per
-  // node of a group's near ranges) was measured 13% slower in CPU time on the rotor wake, its
-  // per-group node numbering and the end-point sort costing more than the square roots it saved.
-  const PreparedSegments prepared = prepareSegments(s, model);
-  std::vector<Cell> cells(src.nodes.size());
+  Workspace& w = workspace();
   // The far field runs the AVX2 polynomial form where the CPU has it, the scalar one otherwise.
   const bool vector_far = simdAvailable();
-  std::vector<FarCoefs> coefs(vector_far ? cells.size() : 0);
-  const auto ncell = static_cast<std::ptrdiff_t>(cells.size());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(nthreads)
-  for (std::ptrdiff_t c = 0; c < ncell; ++c) {
-    const Node& n = src.nodes[static_cast<std::size_t>(c)];
-    cellMoments(s, n.begin, n.end, cells[static_cast<std::size_t>(c)]);
-    if (vector_far) farCoefficients(cells[static_cast<std::size_t>(c)], coefs[static_cast<std::size_t>(c)]);
+  // One parallel region sets everything up: a task builds the target tree (its leaves are the
+  // groups) while this thread builds the source tree over the segment midpoints and copies the
+  // segments into tree order (every cell a contiguous range), then the upward pass and the
+  // near-field preparation run as tasks.
+#pragma omp parallel num_threads(nthreads)
+#pragma omp single
+  {
+#pragma omp task default(shared)
+    {
+      buildOctree(targets.x, targets.y, targets.z, options_.leaf_targets, w.tgt, w.tgt_scratch);
+      w.groups.clear();
+      for (std::uint32_t g = 0; g < w.tgt.nodes.size(); ++g) {
+        if (w.tgt.nodes[g].child_count == 0) w.groups.push_back(g);
+      }
+    }
+    w.mx.resize(ns);
+    w.my.resize(ns);
+    w.mz.resize(ns);
+    for (std::size_t k = 0; k < ns; ++k) {
+      w.mx[k] = 0.5 * (segments.x1[k] + segments.x2[k]);
+      w.my[k] = 0.5 * (segments.y1[k] + segments.y2[k]);
+      w.mz[k] = 0.5 * (segments.z1[k] + segments.z2[k]);
+    }
+    buildOctree(w.mx, w.my, w.mz, options_.leaf_segments, w.src, w.src_scratch);
+    w.s.clear();
+    w.s.reserve(ns);
+    for (std::uint32_t k : w.src.order) {
+      const double a[3] = {segments.x1[k], segments.y1[k], segments.z1[k]};
+      const double b[3] = {segments.x2[k], segments.y2[k], segments.z2[k]};
+      w.s.push(a, b, segments.gamma[k], segments.core2[k]);
+    }
+    // Prepared once: the near field of every group runs on ranges of these, no copies.
+    // The near field runs the independent-segment kernel: a shared-node variant (|p - node| once
+    // per node of a group's near ranges) was measured 13% slower in CPU time on the rotor wake,
+    // its per-group node numbering and the end-point sort costing more than the square roots it
+    // saved.
+#pragma omp task default(shared)
+    prepareSegments(w.s, model, w.prepared);
+    w.cells.resize(w.src.nodes.size());
+    w.coefs.resize(vector_far ? w.cells.size() : 0);
+    upwardPass(w.src, w.s, w.cells, vector_far ? w.coefs.data() : nullptr, 0, 0);
+#pragma omp taskwait
   }
-
-  // Target groups: the leaves of an octree over the targets.
-  const Octree tgt = buildOctree(targets.x, targets.y, targets.z, options_.leaf_targets);
-  std::vector<std::uint32_t> groups;
-  for (std::uint32_t g = 0; g < tgt.nodes.size(); ++g) {
-    if (tgt.nodes[g].child_count == 0) groups.push_back(g);
-  }
+  const Octree& src = w.src;
+  const Octree& tgt = w.tgt;
+  const std::vector<Cell>& cells = w.cells;
+  const std::vector<FarCoefs>& coefs = w.coefs;
+  const std::vector<std::uint32_t>& groups = w.groups;
+  const PreparedSegments& prepared = w.prepared;
   const double theta = options_.theta, guard = options_.core_guard;
   const auto ngroups = static_cast<std::ptrdiff_t>(groups.size());
   double near_total = 0.0, far_total = 0.0;

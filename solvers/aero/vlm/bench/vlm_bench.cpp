@@ -8,7 +8,8 @@
 // ref-rotor and tree (the 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6
 // leaves out the 1e6 row, and only the RESULT lines of the parts that ran are printed. `sweep`
 // (development, not in the default) runs the tree's theta / core guard / leaf settings on the
-// reference rotor's wake (1.3e4 segments, one thread) against the direct kernel.
+// reference rotor's wake (1.3e4 segments, one thread) against the direct kernel. `rotor-tree`
+// (development, for profiling) runs only the tree half of ref-rotor.
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -74,9 +75,12 @@ class CountingEvaluator final : public swashplate::vlm::VelocityEvaluator {
   explicit CountingEvaluator(const swashplate::vlm::VelocityEvaluator* inner) : inner_(inner) {}
   void evaluate(const SegmentSoA& segments, const PointSoA& targets, CoreModel model, PointSoA& out) const override {
     interactions += static_cast<double>(segments.size()) * static_cast<double>(targets.size());
+    const auto t0 = Clock::now();
     inner_->evaluate(segments, targets, model, out);
+    evaluate_seconds += seconds(t0, Clock::now());
   }
   mutable double interactions = 0.0;
+  mutable double evaluate_seconds = 0.0;  // wall time inside evaluate
   const swashplate::vlm::VelocityEvaluator* inner_;
 };
 
@@ -131,8 +135,11 @@ double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvalua
   const auto t0 = Clock::now();
   const double c0 = processCpuSeconds();
   counter.interactions = 0.0;
+  counter.evaluate_seconds = 0.0;
   for (; n < 216; ++n) solver.step(kin(n), wind, dt);
   const double t = seconds(t0, Clock::now());
+  std::printf("  (velocity evaluations %.3f s of the revolution's %.3f s; the rest is the solver's own work)\n",
+              counter.evaluate_seconds, t);
   *cpu_seconds = processCpuSeconds() - c0;
   double fz = 0.0;
   for (int b = 0; b < nb; ++b) {
@@ -203,16 +210,23 @@ void treeSweep() {
   SegmentSoA s;
   PointSoA p, direct, tree;
   swashplate::vlm::testing::helicalWake(3, 14, 145, 5.0 * std::numbers::pi / 180.0, 0.005, s, p);
+  double direct_s = 1e30, direct_cpu = 1e30;
   auto t0 = Clock::now();
-  inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 1);
-  const double direct_s = seconds(t0, Clock::now());
-  std::printf("tree sweep: %zu segments, %zu targets, direct %.3f s (1 thread)\n", s.size(), p.size(), direct_s);
+  for (int rep = 0; rep < 2; ++rep) {
+    t0 = Clock::now();
+    const double c0 = processCpuSeconds();
+    inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 1);
+    direct_s = std::min(direct_s, seconds(t0, Clock::now()));
+    direct_cpu = std::min(direct_cpu, processCpuSeconds() - c0);
+  }
+  std::printf("tree sweep: %zu segments, %zu targets, direct %.3f s (CPU %.3f s, 1 thread, best of 2; tree: best "
+              "of 3)\n", s.size(), p.size(), direct_s, direct_cpu);
   struct Setting {
     double theta, guard;
     int leaf_segments, leaf_targets;
   };
-  const Setting settings[] = {{0.3, 40, 64, 64}, {0.3, 10, 64, 64}, {0.3, 4, 64, 64}, {0.3, 2, 64, 64},
-                              {0.27, 4, 32, 64}, {0.27, 4, 32, 32}, {0.25, 4, 32, 64}};
+  const Setting settings[] = {{0.3, 4, 64, 64}, {0.27, 4, 32, 64}, {0.27, 4, 32, 32}, {0.27, 4, 16, 64},
+                              {0.3, 4, 32, 64}, {0.25, 4, 32, 64}};
   for (const Setting& g : settings) {
     TreeOptions o;
     o.theta = g.theta;
@@ -221,17 +235,19 @@ void treeSweep() {
     o.leaf_targets = g.leaf_targets;
     o.threads = 1;
     const TreeEvaluator t(o);
-    double best = 1e30;
-    for (int rep = 0; rep < 2; ++rep) {
+    double best = 1e30, best_cpu = 1e30;
+    for (int rep = 0; rep < 3; ++rep) {
       t0 = Clock::now();
+      const double c0 = processCpuSeconds();
       t.evaluate(s, p, CoreModel::kVatistas, tree);
       best = std::min(best, seconds(t0, Clock::now()));
+      best_cpu = std::min(best_cpu, processCpuSeconds() - c0);
     }
     const double e = checkAgainstDirect(s, p, CoreModel::kVatistas, tree, p.size(), 1).max_rel_error;
-    std::printf("theta %.2f guard %4.0f leaves %2d/%2d: max rel error %.3g, near %.3g, far %.3g, %.3f s, "
-                "tree/direct %.3f\n",
+    std::printf("theta %.2f guard %4.0f leaves %2d/%2d: max rel error %.3g, near %.3g, far %.3g, %.3f s "
+                "(CPU %.3f s), tree/direct %.3f (CPU %.3f)\n",
                 g.theta, g.guard, g.leaf_segments, g.leaf_targets, e, t.lastNearInteractions(),
-                t.lastFarInteractions(), best, best / direct_s);
+                t.lastFarInteractions(), best, best_cpu, best / direct_s, best_cpu / direct_cpu);
   }
 }
 
@@ -241,7 +257,7 @@ int main(int argc, char** argv) {
   using namespace swashplate::vlm;
   // Line-buffered: the tree rows at 1e6 take minutes, and the lines before them should be visible.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "tree", "sweep"};
+  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "rotor-tree", "tree", "sweep"};
   std::set<std::string> parts = {"kernel", "ref-rotor", "tree"};
   bool skip_1e6 = false;
   for (int i = 1; i < argc; ++i) {
@@ -252,20 +268,20 @@ int main(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string part; std::getline(list, part, ',');) {
         if (parts_known.count(part) == 0) {
-          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, tree, sweep)\n",
+          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, rotor-tree, tree, sweep)\n",
                        argv[i], part.c_str());
           return 2;
         }
         parts.insert(part);
       }
     } else {
-      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,tree,sweep] "
+      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,rotor-tree,tree,sweep] "
                            "[--skip-1e6])\n", argv[i]);
       return 2;
     }
   }
   const bool run_kernel = parts.count("kernel") > 0, run_rotor = parts.count("ref-rotor") > 0,
-             run_tree = parts.count("tree") > 0;
+             run_tree = parts.count("tree") > 0, run_rotor_tree_only = !run_rotor && parts.count("rotor-tree") > 0;
   if (parts.count("sweep") > 0) treeSweep();
   double scalar = 0.0, simd1 = 0.0, simd2 = 0.0, node1 = 0.0, peak1 = 0.0;
   if (run_kernel) {
@@ -335,27 +351,36 @@ int main(int argc, char** argv) {
   }
 
   double rev = 0.0, rev_tree = 0.0, rev_cpu_ratio = 0.0;
-  if (run_rotor) {
-    double thrust = 0.0, rotor_interactions = 0.0, unused = 0.0, cpu_direct = 0.0, cpu_tree = 0.0;
-    rev = olafRotorSecondsPerRev(2, nullptr, nullptr, &thrust, &rotor_interactions, &unused, &cpu_direct);
-    std::printf("OLAF reference rotor: %.3f s per developed revolution on 2 threads (OLAF direct 39.2 s, "
-                "%.1fx faster), CPU %.3f s, %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
-                rev, 39.2 / rev, cpu_direct, rotor_interactions, rotor_interactions / rev, thrust);
+  // The tree half of ref-rotor; thrust_direct <= 0: no direct run to compare with.
+  auto rotorTree = [&](double direct_s, double thrust_direct, double cpu_direct) {
     TreeOptions tree_options;
     tree_options.threads = 2;
     const TreeEvaluator rotor_tree(tree_options);
     tree_options.check_samples = 500;
     const TreeEvaluator rotor_check(tree_options);
-    double thrust_tree = 0.0, rotor_check_error = 0.0;
-    rev_tree = olafRotorSecondsPerRev(2, &rotor_tree, &rotor_check, &thrust_tree, &rotor_interactions,
-                                      &rotor_check_error, &cpu_tree);
-    rev_cpu_ratio = cpu_tree / cpu_direct;
+    double thrust_tree = 0.0, rotor_check_error = 0.0, interactions = 0.0, cpu_tree = 0.0;
+    rev_tree = olafRotorSecondsPerRev(2, &rotor_tree, &rotor_check, &thrust_tree, &interactions, &rotor_check_error,
+                                      &cpu_tree);
     std::printf("OLAF reference rotor, tree (theta %.2f, guard %.0f): %.3f s per developed revolution on 2 threads "
-                "(OLAF particle tree 4.06 s), CPU %.3f s, tree/direct %.3f (wall) %.3f (CPU), thrust %.1f N "
-                "(direct %.1f N, %.2g relative), sampled max error %.3g of the largest induced speed (500 "
-                "targets, one step)\n",
-                tree_options.theta, tree_options.core_guard, rev_tree, cpu_tree, rev_tree / rev, rev_cpu_ratio,
-                thrust_tree, thrust, std::abs(thrust_tree - thrust) / std::abs(thrust), rotor_check_error);
+                "(OLAF particle tree 4.06 s), CPU %.3f s, thrust %.1f N, sampled max error %.3g of the largest "
+                "induced speed (500 targets, one step)\n",
+                tree_options.theta, tree_options.core_guard, rev_tree, cpu_tree, thrust_tree, rotor_check_error);
+    if (thrust_direct > 0.0) {
+      rev_cpu_ratio = cpu_tree / cpu_direct;
+      std::printf("  tree/direct %.3f (wall) %.3f (CPU), thrust %.2g relative to the direct run's %.1f N\n",
+                  rev_tree / direct_s, rev_cpu_ratio, std::abs(thrust_tree - thrust_direct) / thrust_direct,
+                  thrust_direct);
+    }
+  };
+  if (run_rotor) {
+    double thrust = 0.0, rotor_interactions = 0.0, unused = 0.0, cpu_direct = 0.0;
+    rev = olafRotorSecondsPerRev(2, nullptr, nullptr, &thrust, &rotor_interactions, &unused, &cpu_direct);
+    std::printf("OLAF reference rotor: %.3f s per developed revolution on 2 threads (OLAF direct 39.2 s, "
+                "%.1fx faster), CPU %.3f s, %.3g interactions per revolution (%.3g/s), thrust %.1f N\n",
+                rev, 39.2 / rev, cpu_direct, rotor_interactions, rotor_interactions / rev, thrust);
+    rotorTree(rev, thrust, cpu_direct);
+  } else if (run_rotor_tree_only) {
+    rotorTree(0.0, 0.0, 0.0);
   }
 
   // Tree against direct on rotor wakes of 1e4, 2e4, 1e5 and 1e6 segments (2 threads each). Up to
@@ -411,9 +436,7 @@ int main(int argc, char** argv) {
     std::printf("RESULT vlm_tree_speedup_1e5=%.3f\n", speedup[2]);
     std::printf("RESULT vlm_tree_max_rel_error_1e5=%.3g\n", error[2]);
   }
-  if (run_rotor) {
-    std::printf("RESULT vlm_ref_rotor_s_per_rev_direct=%.4g\n", rev);
-    std::printf("RESULT vlm_ref_rotor_s_per_rev_tree=%.4g\n", rev_tree);
-  }
+  if (run_rotor) std::printf("RESULT vlm_ref_rotor_s_per_rev_direct=%.4g\n", rev);
+  if (run_rotor || run_rotor_tree_only) std::printf("RESULT vlm_ref_rotor_s_per_rev_tree=%.4g\n", rev_tree);
   return 0;
 }
