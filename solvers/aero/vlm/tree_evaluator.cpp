@@ -320,7 +320,7 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
                                                double* ux, double* uy, double* uz) {
   constexpr std::size_t kMaxBlocks = 64;
   alignas(32) double bx[4 * kMaxBlocks], by[4 * kMaxBlocks], bz[4 * kMaxBlocks];
-  alignas(32) double ox[4 * kMaxBlocks] = {}, oy[4 * kMaxBlocks] = {}, oz[4 * kMaxBlocks] = {};
+  alignas(32) double ox[4 * kMaxBlocks], oy[4 * kMaxBlocks], oz[4 * kMaxBlocks];  // zeroed per chunk below
   for (std::size_t i0 = 0; i0 < n; i0 += 4 * kMaxBlocks) {
     const std::size_t m = std::min(n - i0, 4 * kMaxBlocks);
     const std::size_t padded = (m + 3) & ~std::size_t{3};
@@ -423,6 +423,17 @@ inline void farField(const Cell& c, const double* p, double* u) {
   u[0] += kInvFourPi * (W[1][2] - W[2][1]);
   u[1] += kInvFourPi * (W[2][0] - W[0][2]);
   u[2] += kInvFourPi * (W[0][1] - W[1][0]);
+}
+
+// Appends [begin, end) to a list of ranges, merged with the last one when they touch (leaves met
+// in a row are often neighbours in the tree order).
+inline void appendRange(std::vector<std::uint32_t>& ranges, std::uint32_t begin, std::uint32_t end) {
+  if (!ranges.empty() && ranges.back() == begin) {
+    ranges.back() = end;
+  } else {
+    ranges.push_back(begin);
+    ranges.push_back(end);
+  }
 }
 
 // The upward pass from `node`: a leaf's geometry and moments from its segments, another cell's
@@ -573,6 +584,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
 #pragma omp parallel num_threads(nthreads) reduction(+ : near_total, far_total)
   {
     std::vector<std::uint32_t> stack, far, near;  // near: [begin, end) pairs in the tree order
+    std::vector<std::uint32_t> marginal, block_far, block_near;
     PointSoA gp, gu;
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t gi = 0; gi < ngroups; ++gi) {
@@ -599,6 +611,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       // Walk the source tree with the group's bounding sphere.
       near.clear();
       far.clear();
+      marginal.clear();
       std::size_t near_segments = 0;
       stack.assign(1, 0);
       while (!stack.empty()) {
@@ -611,14 +624,13 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
         if (c.rho < theta * gap && gap - c.rho > guard * c.core) {
           far.push_back(ci);
         } else if (n.child_count == 0) {
-          // Leaves met in a row are often neighbours in the tree order: one range then.
-          if (!near.empty() && near.back() == n.begin) {
-            near.back() = n.end;
+          if (rt > 0.0 && c.rho < theta * (gap + rt) && gap + rt - c.rho > guard * c.core) {
+            // The leaf may pass for a smaller sphere than the group's: decided per block of 4 targets below.
+            marginal.push_back(ci);
           } else {
-            near.push_back(n.begin);
-            near.push_back(n.end);
+            appendRange(near, n.begin, n.end);
+            near_segments += n.end - n.begin;
           }
-          near_segments += n.end - n.begin;
         } else {
           for (std::uint32_t k = 0; k < n.child_count; ++k) stack.push_back(n.first_child + k);
         }
@@ -629,23 +641,71 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       gu.z.assign(gp.size(), 0.0);
       accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
                               gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
-      if (vector_far) {
-        farFieldAvx2(coefs.data(), far.data(), far.size(), gp.x.data(), gp.y.data(), gp.z.data(), gp.size(),
-                     gu.x.data(), gu.y.data(), gu.z.data());
-      }
-      for (std::size_t k = 0; k < gp.size(); ++k) {
-        const double p[3] = {gp.x[k], gp.y[k], gp.z[k]};
-        double u[3] = {gu.x[k], gu.y[k], gu.z[k]};
-        if (!vector_far) {
-          for (std::uint32_t ci : far) farField(cells[ci], p, u);
+      // Far field of the cells in `list` at targets [k0, k0 + m) of the group.
+      auto addFar = [&](const std::vector<std::uint32_t>& list, std::size_t k0, std::size_t m) {
+        if (vector_far) {
+          farFieldAvx2(coefs.data(), list.data(), list.size(), gp.x.data() + k0, gp.y.data() + k0, gp.z.data() + k0,
+                       m, gu.x.data() + k0, gu.y.data() + k0, gu.z.data() + k0);
+          return;
         }
-        const std::uint32_t i = tgt.order[g.begin + k];
-        out.x[i] = u[0];
-        out.y[i] = u[1];
-        out.z[i] = u[2];
-      }
+        for (std::size_t k = k0; k < k0 + m; ++k) {
+          const double p[3] = {gp.x[k], gp.y[k], gp.z[k]};
+          double u[3] = {gu.x[k], gu.y[k], gu.z[k]};
+          for (std::uint32_t ci : list) farField(cells[ci], p, u);
+          gu.x[k] = u[0];
+          gu.y[k] = u[1];
+          gu.z[k] = u[2];
+        }
+      };
+      addFar(far, 0, gp.size());
       near_total += static_cast<double>(near_segments) * static_cast<double>(gp.size());
       far_total += static_cast<double>(far.size()) * static_cast<double>(gp.size());
+      // Leaves that the group's sphere keeps near but that a block of 4 of its targets may take
+      // as one multipole: the same criterion with the block's own bounding sphere.
+      for (std::size_t k0 = 0; !marginal.empty() && k0 < gp.size(); k0 += 4) {
+        const std::size_t m = std::min<std::size_t>(4, gp.size() - k0);
+        double bx = 0.0, by = 0.0, bz = 0.0;
+        for (std::size_t k = k0; k < k0 + m; ++k) {
+          bx += gp.x[k];
+          by += gp.y[k];
+          bz += gp.z[k];
+        }
+        bx /= static_cast<double>(m);
+        by /= static_cast<double>(m);
+        bz /= static_cast<double>(m);
+        double rb2 = 0.0;
+        for (std::size_t k = k0; k < k0 + m; ++k) {
+          const double dx = gp.x[k] - bx, dy = gp.y[k] - by, dz = gp.z[k] - bz;
+          rb2 = std::max(rb2, dx * dx + dy * dy + dz * dz);
+        }
+        const double rb = std::sqrt(rb2);
+        block_far.clear();
+        block_near.clear();
+        std::size_t block_near_segments = 0;
+        for (std::uint32_t ci : marginal) {
+          const Cell& c = cells[ci];
+          const double dx = c.x - bx, dy = c.y - by, dz = c.z - bz;
+          const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - rb;
+          if (c.rho < theta * gap && gap - c.rho > guard * c.core) {
+            block_far.push_back(ci);
+          } else {
+            appendRange(block_near, src.nodes[ci].begin, src.nodes[ci].end);
+            block_near_segments += src.nodes[ci].end - src.nodes[ci].begin;
+          }
+        }
+        accumulateSegmentRanges(prepared, block_near.data(), block_near.size() / 2, gp.x.data() + k0,
+                                gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0,
+                                gu.z.data() + k0);
+        addFar(block_far, k0, m);
+        near_total += static_cast<double>(block_near_segments) * static_cast<double>(m);
+        far_total += static_cast<double>(block_far.size()) * static_cast<double>(m);
+      }
+      for (std::size_t k = 0; k < gp.size(); ++k) {
+        const std::uint32_t i = tgt.order[g.begin + k];
+        out.x[i] = gu.x[k];
+        out.y[i] = gu.y[k];
+        out.z[i] = gu.z[k];
+      }
     }
   }
   last_near_ = near_total;
