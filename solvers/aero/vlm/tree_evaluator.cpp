@@ -29,15 +29,25 @@
 //
 // Vectorization. The far field of a cell is rewritten as one polynomial in R and 1/r^2 per
 // output (farCoefficients, 108 coefficients), evaluated for 4 targets per AVX2 register
-// (farFieldAvx2); farField is the scalar form for CPUs without AVX2.
+// (farFieldAvx2; its dot products run as short independent FMA chains beside the divide and
+// square root); farField is the scalar form for CPUs without AVX2.
+//
+// Upward pass. A leaf's moments are summed over its segments; every other cell's are its
+// children's, shifted to its centre (shiftAddMoments, exact: the moments are polynomial), so a
+// segment is summed once, not once per tree level (which cost a quarter of an evaluation).
 //
 // Parallelism. The targets get their own octree; each leaf (a group of nearby targets) walks the
 // source tree once, with the criterion applied to its bounding sphere, and collects a far list of
 // cells and a near list of segment ranges (the segments are in tree order, so a leaf is a range
-// and neighbouring leaves merge). The groups are shared among the OpenMP threads; each group's
-// near field runs the vectorized kernel on those ranges on one thread, with the segments prepared
-// once per evaluation (gathering them per group cost 4x the direct sum on a rotor wake). Fewer
-// than min_targets targets skip all this for the direct kernel.
+// and neighbouring leaves merge). A source leaf that fails the criterion for the group's sphere
+// but would pass it at the group's centre is decided again for every block of 4 of the group's
+// targets with the block's own sphere (one third fewer near interactions on a rotor wake, for 9%
+// more far evaluations). The groups are shared among the OpenMP threads; each group's near field
+// runs the vectorized kernel on those ranges on one thread, with the segments prepared once per
+// evaluation (gathering them per group cost 4x the direct sum on a rotor wake). The setup is one
+// parallel region: the target tree is a task beside the source tree, the upward pass runs its
+// subtrees as tasks, and the storage of an evaluation is kept per calling thread (reallocating it
+// every call cost page faults). Fewer than min_targets targets skip all this for the direct kernel.
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 
 #include <immintrin.h>

@@ -225,8 +225,8 @@ void treeSweep() {
     double theta, guard;
     int leaf_segments, leaf_targets;
   };
-  const Setting settings[] = {{0.3, 4, 64, 64}, {0.27, 4, 32, 64}, {0.27, 4, 32, 32}, {0.27, 4, 16, 64},
-                              {0.3, 4, 32, 64}, {0.25, 4, 32, 64}};
+  const Setting settings[] = {{0.3, 4, 64, 64},  {0.27, 4, 32, 64}, {0.27, 4, 32, 32}, {0.27, 4, 32, 48},
+                              {0.27, 4, 24, 32}, {0.27, 4, 48, 32}, {0.27, 4, 48, 64}, {0.25, 4, 32, 32}};
   for (const Setting& g : settings) {
     TreeOptions o;
     o.theta = g.theta;
