@@ -16,7 +16,8 @@ struct TreeOptions {
   // The truncation error of the octupole expansion falls as theta^4 (see tree_evaluator.cpp).
   // 0.27 with leaves of 32: 6.1e-5 and 6.5e-5 of the largest speed on the 1.3e4- and 2e4-element
   // rotor wakes (0.3 with leaves of 64: 8.3e-5 and 1.02e-4, over the bound), and the fastest of
-  // the settings that meet it there (docs/PERFORMANCE.md).
+  // the settings that meet it there (docs/PERFORMANCE.md). Since the near leaves are tested
+  // again per block of 4 targets (tree_evaluator.cpp, session 5): 6.5e-5 and 8.0e-5.
   double theta = 0.27;  // -
   // The multipoles are singular, so a cell is taken as one only when the nearest target is at
   // least core_guard core radii (the cell's largest) outside it: the Vatistas factor
