@@ -6,13 +6,17 @@ by default the session-3 protocol (`old`: no command lookahead, loads relayed by
 orchestrator), session 4's default (`window1`: lookahead and direct loads, one command and one
 report per step) and the default (`new`: the same with step windows, commands and reports
 batched per window). Prints tables, then `RESULT name=value` lines last; the headline
-`coupling_step_over_rtt_100` is the median step of every default-mode run at 100 nodes (the
-table's and the A/B's) over the median of ddsperf's round trip before and after the A/B.
+`coupling_step_over_rtt_100` is the cost of a coupled step, the stepping wall time per step
+(throughput), median over every default-mode run at 100 nodes (the table's and the A/B's), over
+the median of ddsperf's round trip before and after the A/B.
 
-Step time: the median interval between consecutive completed time levels (column `completed` of
-coupling_log.csv: the latest of the servers' own completion times, StepReport.done_at, so it
-does not depend on when a batched report arrived; with command lookahead the time from sending
-ADVANCE n no longer measures a step). Throughput: wall time of the stepping loop per step. Both after a warm-up tenth. `wall`
+Step cost (throughput): wall time of the stepping loop per step, from the first to the last
+completed time level (column `completed` of coupling_log.csv: the latest of the servers' own
+completion times, StepReport.done_at, so it does not depend on when a batched report arrived).
+It is what a run of N steps costs, N times over. Step median: the median interval between
+consecutive completed levels; with pipelined windows the intervals are uneven (a step waits now
+and then behind a batch or a preemption), so the median is lower than the cost and is printed
+for information only. Both after a warm-up tenth. `wall`
 (the coupling log's column: ADVANCE n sent, or the level before complete when the command went
 ahead, to level n+1 complete) is printed too; without lookahead it is the session-3 figure."""
 
@@ -157,21 +161,21 @@ def main() -> None:
     print("Hub cost per coupled step, null physics, explicit serial scheme, loopback, waitset wake-up, "
           "default pipeline (direct loads, command lookahead)")
     print(f"{'nodes':>6} {'step median us':>15} {'step p90 us':>12} {'throughput us':>14} {'wall median us':>15} "
-          f"{'ddsperf rtt us':>15} {'payload B':>10} {'step/rtt':>9} {'wake-ups/step':>14} {'preempted/step':>15} "
+          f"{'ddsperf rtt us':>15} {'payload B':>10} {'cost/rtt':>9} {'wake-ups/step':>14} {'preempted/step':>15} "
           f"{'cpu us/step':>12}")
     for nodes, hub, rtt in results:
         print(f"{nodes:>6} {hub['step']:>15.1f} {hub['step_p90']:>12.1f} {hub['throughput']:>14.1f} {hub['median']:>15.1f} "
-              f"{rtt:>15.1f} {nodes * KINEMATICS_DOUBLES * 8:>10} {hub['step'] / rtt:>9.2f} {hub['wakeups']:>14.1f} "
+              f"{rtt:>15.1f} {nodes * KINEMATICS_DOUBLES * 8:>10} {hub['throughput'] / rtt:>9.2f} {hub['wakeups']:>14.1f} "
               f"{hub['preempted']:>15.1f} {hub['cpu_us']:>12.1f}")
     print("step: median interval between consecutive completed time levels; throughput: stepping wall time per "
-          "step; wall: the coupling log's column; wake-ups/step: voluntary context switches of all three processes "
+          "step, the cost of a step (cost/rtt: throughput over the round trip); wall: the coupling log's column; wake-ups/step: voluntary context switches of all three processes "
           "per step (every thread that blocked and was woken), preempted/step: involuntary ones, cpu us/step: user + "
           "system CPU time of all three processes per step (less sensitive to the machine's load than the step time)")
     for nodes, hub, rtt in results:
-        print(f"RESULT coupling_step_us_{nodes}={hub['step']:.1f}")
+        print(f"RESULT coupling_step_us_{nodes}={hub['throughput']:.1f}")
     for nodes, hub, rtt in results:
         if nodes != 100:
-            print(f"RESULT coupling_step_over_rtt_{nodes}={hub['step'] / rtt:.2f}")
+            print(f"RESULT coupling_step_over_rtt_{nodes}={hub['throughput'] / rtt:.2f}")
     # A/B in the same run: 100 nodes, the pipeline modes alternated run by run.
     runs = {mode: [] for mode in args.ab_modes}
     with tempfile.TemporaryDirectory(prefix="swashplate-bench-ab-") as tmp:
@@ -203,9 +207,9 @@ def main() -> None:
                 ratio = (statistics.median(h[key] for h in runs["window1"]) /
                          statistics.median(h[key] for h in runs["new"]))
                 print(f"RESULT coupling_{label}_100={ratio:.2f}")
-    # The headline: one run is noisy on a shared machine, so the step is the median over every run
-    # of the default mode at 100 nodes (the table's and the A/B's), and the round trip the median
-    # of ddsperf before and after the A/B.
+    # The headline: one run is noisy on a shared machine, so the step cost is the median over every
+    # run of the default mode at 100 nodes (the table's and the A/B's), and the round trip the
+    # median of ddsperf before and after the A/B.
     hub100 = [h for n, h, r in results if n == 100] + runs.get("new", [])
     rtts = [r for n, h, r in results if n == 100]
     if args.ab_rounds > 0:
@@ -214,8 +218,8 @@ def main() -> None:
     throughput100 = statistics.median(h["throughput"] for h in hub100)
     print(f"100 nodes, default mode, {len(hub100)} runs: step median {step100:.1f} us, throughput {throughput100:.1f} us; "
           f"ddsperf rtt {'/'.join(f'{r:.1f}' for r in rtts)} us (median {rtt100:.1f})")
-    print(f"RESULT coupling_throughput_over_rtt_100={throughput100 / rtt100:.2f}")
-    print(f"RESULT coupling_step_over_rtt_100={step100 / rtt100:.2f}")
+    print(f"RESULT coupling_step_median_over_rtt_100={step100 / rtt100:.2f}")
+    print(f"RESULT coupling_step_over_rtt_100={throughput100 / rtt100:.2f}")
 
 
 if __name__ == "__main__":
