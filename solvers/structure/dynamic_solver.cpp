@@ -38,6 +38,10 @@ DynamicSolver::DynamicSolver(StructuralModel& model, DynamicSolverOptions option
                                 " is not a node of the model (0.." + std::to_string(model_.nodeCount() - 1) +
                                 ", or -1 for off)");
   }
+  if (options_.corotateNodes && energyScheme()) {
+    throw std::invalid_argument("DynamicSolver: corotateNodes is for the generalized-alpha scheme (the energy "
+                                "schemes' midpoint matrix is not tested with it)");
+  }
   const double rho = options_.rhoInf;
   alphaM_ = (2.0 * rho - 1.0) / (rho + 1.0);
   alphaF_ = rho / (rho + 1.0);
@@ -171,6 +175,11 @@ bool DynamicSolver::refreshMatrix(double h, std::string& failure) {
   if (options_.corotationNode >= 0) {
     factoredRotation_ = model_.state()[static_cast<std::size_t>(options_.corotationNode)].rotation;
   }
+  if (options_.corotateNodes) {
+    const auto& q = model_.state();
+    factoredNodeRotations_.resize(q.size());  // allocates once
+    for (const int n : freeNodes_) factoredNodeRotations_[static_cast<std::size_t>(n)] = q[static_cast<std::size_t>(n)].rotation;
+  }
   return true;
 }
 
@@ -193,6 +202,26 @@ void DynamicSolver::solveCorotated() {
       delta_.segment<3>(d) = q * delta_.segment<3>(d);
       delta_.segment<3>(d + 3) = q * delta_.segment<3>(d + 3);
     }
+  }
+}
+
+void DynamicSolver::solveNodeCorotated() {
+  // delta = Qd S^-1 Qd^T r, Q_n = R_n R_n,factored^T per free node (see corotateNodes).
+  const auto& q = model_.state();
+  for (const int n : freeNodes_) {
+    const auto i = static_cast<std::size_t>(n);
+    const Mat3 qt = factoredNodeRotations_[i] * q[i].rotation.transpose();  // Q_n^T
+    const int d = model_.dof(n, 0);
+    delta_.segment<3>(d) = qt * delta_.segment<3>(d);
+    delta_.segment<3>(d + 3) = qt * delta_.segment<3>(d + 3);
+  }
+  solver_.solve(delta_);
+  for (const int n : freeNodes_) {
+    const auto i = static_cast<std::size_t>(n);
+    const Mat3 qn = q[i].rotation * factoredNodeRotations_[i].transpose();
+    const int d = model_.dof(n, 0);
+    delta_.segment<3>(d) = qn * delta_.segment<3>(d);
+    delta_.segment<3>(d + 3) = qn * delta_.segment<3>(d + 3);
   }
 }
 
@@ -349,7 +378,9 @@ DynamicSolver::Attempt DynamicSolver::attempt(double h) {
     t0 = Clock::now();
     delta_ = -residual_;
     if (energyScheme()) delta_.head(nFree) /= kappa_;
-    if (options_.modifiedNewton && options_.corotationNode >= 0) {
+    if (options_.modifiedNewton && options_.corotateNodes) {
+      solveNodeCorotated();
+    } else if (options_.modifiedNewton && options_.corotationNode >= 0) {
       solveCorotated();
     } else {
       solver_.solve(delta_);

@@ -107,6 +107,14 @@ struct DynamicSolverOptions {
   // spatial, so a rigidly turning system's iteration matrix turns the same way and the stale
   // matrix stays good over many steps. Multiplier components are not rotated. -1: off.
   int corotationNode = -1;
+  // Modified Newton, finer: each free node's blocks turned with that node's OWN rotation since the
+  // last factorization, Q_n = R_n R_n,factored^T, i.e. delta = Qd S_old^-1 Qd^T r with Qd the
+  // block-diagonal of the Q_n (the kept matrix's blocks become Q_i S_ij Q_j^T). Exact for every
+  // element turning rigidly, so the matrix follows the blades' flapping, lagging and torsion as
+  // well as the hub's spin. Overrides corotationNode for the node blocks (corotationNode still sets
+  // the extrapolated predictor's frame). Multiplier components are not rotated. Generalized-alpha
+  // only (the energy schemes are not tested with it).
+  bool corotateNodes = false;
   SparseSolverOptions linearSolver{};
   // The integrator (header comment); last so positional initializers written before it still fit.
   DynamicScheme scheme = DynamicScheme::GeneralizedAlpha;
@@ -233,7 +241,9 @@ class DynamicSolver {
   double accelerationFactor_ = 0.0;
   double factoredStep_ = -1.0;  // step size of the factorized matrix (<0: none)
   Mat3 factoredRotation_ = Mat3::Identity();  // corotationNode's rotation when factorized
+  std::vector<Mat3> factoredNodeRotations_;  // corotateNodes: every node's rotation when factorized
   void solveCorotated();
+  void solveNodeCorotated();
   double roundOffFloor_ = 0.0;
   // DynamicPredictor::Extrapolated: step-start accelerations of the last steps in the frame of
   // corotationNode, newest first (history_[0] = vdot_n-1, history_[1] = vdot_n-2), valid for

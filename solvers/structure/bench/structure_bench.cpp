@@ -64,12 +64,14 @@ struct Variant {
   bool finiteDifferenceTangent;
   bool corotated;  // modified Newton's reused matrix turned with the hub (corotationNode)
   bool extrapolated = false;  // DynamicPredictor::Extrapolated (in the hub's frame)
+  bool nodeCorotated = false;  // each node's blocks turned with its own rotation (corotateNodes)
 };
 constexpr Variant kFullFd{"FD tangent, full Newton", false, true, false};
 constexpr Variant kFull{"analytic, full Newton", false, false, false};
 constexpr Variant kModified{"analytic, modified Newton", true, false, false};
 constexpr Variant kCorotated{"analytic, modified, co-rotated", true, false, true};
 constexpr Variant kExtrapolated{"co-rotated, extrapolated predictor", true, false, true, true};
+constexpr Variant kNodeCorotated{"node-co-rotated, extrapolated", true, false, true, true, true};
 
 struct Case {
   int blades = 1;         // 1: the reference blade (root at the shaft, no precone)
@@ -181,6 +183,7 @@ RunResult run(const Case& c, const Variant& v) {
   opt.corotationNode = v.corotated ? 0 : -1;  // node 0: the hub (rotor) or the root (reference blade)
   opt.reuseContraction = gReuseContraction;
   if (v.extrapolated) opt.predictor = DynamicPredictor::Extrapolated;
+  opt.corotateNodes = v.nodeCorotated;
   DynamicSolver solver(model, opt);
   RunResult r;
   r.dofs = model.freeDofCount();
@@ -235,9 +238,9 @@ bool agrees(const RunResult& a, const RunResult& b) {
 
 // Modified Newton counts only if it lands on the full-Newton answer (to the Newton tolerance).
 double best(const RunResult& full, const RunResult& modified, const RunResult& corotated,
-            const RunResult& extrapolated) {
+            const RunResult& extrapolated, const RunResult& nodeCorotated) {
   double f = full.ok ? full.realTimeFactor : 0.0;
-  for (const RunResult* r : {&modified, &corotated, &extrapolated}) {
+  for (const RunResult* r : {&modified, &corotated, &extrapolated, &nodeCorotated}) {
     if (agrees(full, *r) && r->realTimeFactor > f) f = r->realTimeFactor;
   }
   return f;
@@ -252,7 +255,7 @@ std::string label(const Case& c, const Variant& v) {
 
 // Runs and prints the variants of one case (the FD tangent only when asked: it is slow).
 struct CaseRuns {
-  RunResult fd, full, modified, corotated, extrapolated;
+  RunResult fd, full, modified, corotated, extrapolated, nodeCorotated;
   double best = 0.0;
 };
 
@@ -270,7 +273,9 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
   print(label(c, kCorotated).c_str(), r.corotated);
   r.extrapolated = run(c, kExtrapolated);
   print(label(c, kExtrapolated).c_str(), r.extrapolated);
-  r.best = best(r.full, r.modified, r.corotated, r.extrapolated);
+  r.nodeCorotated = run(c, kNodeCorotated);
+  print(label(c, kNodeCorotated).c_str(), r.nodeCorotated);
+  r.best = best(r.full, r.modified, r.corotated, r.extrapolated, r.nodeCorotated);
   return r;
 }
 
@@ -279,21 +284,34 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
 // Options (for profiling and tuning; the default is the whole benchmark):
 //   --rotor N         only the rotor with N elements per blade (all three Newton variants)
 //   --contraction C   modified Newton's refresh threshold (default DynamicSolverOptions: 0.5)
-//   --profile N       only the fastest variant (co-rotated modified Newton, extrapolated predictor) of
-//                     the rotor with N elements (for valgrind and perf)
+//   --profile N       only the fastest variant (modified Newton co-rotated node by node, extrapolated
+//                     predictor) of the rotor with N elements (for valgrind and perf)
+//   --variant V       with --profile: `nodes` (default, the above) or `hub` (session 4's fastest: the
+//                     kept matrix turned with the hub only), for same-minute A/B runs
 int main(int argc, char** argv) {
   int only = 0;
   int profile = 0;
+  const Variant* profileVariant = &kNodeCorotated;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--rotor") {
       only = std::atoi(argv[i + 1]);
     } else if (key == "--profile") {
       profile = std::atoi(argv[i + 1]);
+    } else if (key == "--variant") {
+      const std::string v = argv[i + 1];
+      if (v == "nodes") {
+        profileVariant = &kNodeCorotated;
+      } else if (v == "hub") {
+        profileVariant = &kExtrapolated;
+      } else {
+        std::fprintf(stderr, "structure_bench: --variant expects 'nodes' or 'hub', found '%s'\n", v.c_str());
+        return 2;
+      }
     } else if (key == "--contraction") {
       gReuseContraction = std::atof(argv[i + 1]);
     } else {
-      std::fprintf(stderr, "structure_bench: unknown option '%s' (expected --rotor N, --profile N or --contraction C)\n",
+      std::fprintf(stderr, "structure_bench: unknown option '%s' (expected --rotor N, --profile N, --variant V or --contraction C)\n",
                    key.c_str());
       return 2;
     }
@@ -306,8 +324,8 @@ int main(int argc, char** argv) {
               "refresh below contraction %.2f\n\n",
               kStep, kOmega, kSteps, kSteps * kStep, gReuseContraction);
   if (profile > 0) {
-    const RunResult r = run(Case{4, profile, 2}, kExtrapolated);
-    print(label(Case{4, profile, 2}, kExtrapolated).c_str(), r);
+    const RunResult r = run(Case{4, profile, 2}, *profileVariant);
+    print(label(Case{4, profile, 2}, *profileVariant).c_str(), r);
     return r.ok ? 0 : 1;
   }
   if (only > 0) {

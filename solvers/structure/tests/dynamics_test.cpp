@@ -233,11 +233,13 @@ TEST(DynamicSolver, AnalyticAndFiniteDifferenceTangentsGiveTheSameIterates) {
 // by name.
 TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
   const double omega = 20.0;
-  Vec3 tips[4];
-  long matrices[4] = {0, 0, 0, 0};
-  long iterations[4] = {0, 0, 0, 0};
+  // Variants: full Newton, modified, modified co-rotated with the root, the same with the
+  // extrapolated predictor, and the kept matrix co-rotated node by node (corotateNodes).
+  Vec3 tips[5];
+  long matrices[5] = {0, 0, 0, 0, 0};
+  long iterations[5] = {0, 0, 0, 0, 0};
   double flap = 0.0;
-  for (int variant = 0; variant < 4; ++variant) {
+  for (int variant = 0; variant < 5; ++variant) {
     auto c = makeCantilever(6, 2, 1.0, diagonalSection(1e4, 1e4, 1e4, 1.0, 1.0, 3.0, 1.0, 1e-2, 1e-2));
     c.model.prescribeNodeRotation(0, Vec3::UnitZ(), TimeFunction::constantRate(0.0, omega));
     c.model.finalize();
@@ -252,7 +254,8 @@ TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
     opt.incrementTolerance = 1e-9;
     opt.modifiedNewton = variant > 0;
     opt.corotationNode = variant >= 2 ? 0 : -1;
-    if (variant == 3) opt.predictor = DynamicPredictor::Extrapolated;
+    if (variant >= 3) opt.predictor = DynamicPredictor::Extrapolated;
+    opt.corotateNodes = variant == 4;
     DynamicSolver solver(c.model, opt);
     for (int s = 0; s < 300; ++s) {
       ASSERT_TRUE(solver.step().converged) << "variant " << variant << " step " << s;
@@ -263,15 +266,18 @@ TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
     matrices[variant] = solver.stats().jacobianEvaluations;
     iterations[variant] = solver.stats().iterations;
   }
-  std::printf("  matrices over 300 steps: full %ld, modified %ld, modified co-rotated %ld, extrapolated %ld; "
-              "iterations %ld, %ld, %ld, %ld; largest tip flap %.4f\n",
-              matrices[0], matrices[1], matrices[2], matrices[3], iterations[0], iterations[1], iterations[2],
-              iterations[3], flap);
+  std::printf("  matrices over 300 steps: full %ld, modified %ld, modified co-rotated %ld, extrapolated %ld, "
+              "node-co-rotated %ld; iterations %ld, %ld, %ld, %ld, %ld; largest tip flap %.4f\n",
+              matrices[0], matrices[1], matrices[2], matrices[3], matrices[4], iterations[0], iterations[1],
+              iterations[2], iterations[3], iterations[4], flap);
   EXPECT_GT(flap, 1e-2);  // the blade does flap
   EXPECT_LT((tips[1] - tips[0]).norm(), 1e-7);
   EXPECT_LT((tips[2] - tips[0]).norm(), 1e-7);
   EXPECT_LT((tips[3] - tips[0]).norm(), 1e-7);
+  EXPECT_LT((tips[4] - tips[0]).norm(), 1e-7);
   EXPECT_LT(iterations[3], iterations[2]);
+  EXPECT_LT(iterations[4], iterations[3]);  // 1262 against 1465 when written
+  EXPECT_LE(matrices[4], matrices[3]);
 
   auto c = makeCantilever(2, 2, 1.0, diagonalSection(1e4, 1e4, 1e4, 1.0, 1.0, 1.0, 1.0, 1e-2, 1e-2));
   c.model.finalize();
@@ -282,6 +288,15 @@ TEST(DynamicSolver, CorotatedModifiedNewtonMatchesFullNewton) {
     ADD_FAILURE() << "corotationNode 3 of a 3-node model accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("corotationNode 3 is not a node"), std::string::npos) << e.what();
+  }
+  opt.corotationNode = -1;
+  opt.corotateNodes = true;
+  opt.scheme = DynamicScheme::EnergyPreserving;
+  try {
+    DynamicSolver solver(c.model, opt);
+    ADD_FAILURE() << "corotateNodes accepted with an energy scheme";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("corotateNodes is for the generalized-alpha"), std::string::npos) << e.what();
   }
 }
 
