@@ -203,12 +203,83 @@ template <int N>
 double BeamElement<N>::internalAndInertialForces(const States& s, const NodeVectors& vel,
                                                  const NodeVectors& acc, const Vec3& gravity, VecE& f,
                                                  VecE& fInternal) const {
+  if constexpr (N == 2) return twoNodeForces(s, vel, acc, gravity, f, fInternal);
   ElementKinematics ek;
   elementKinematics(s, ek, false);
   internalForcesWith(s, ek, fInternal);
   const double kinetic = inertialForcesWith(s, ek, vel, acc, gravity, 0.0, 0.0, f, nullptr);
   f += fInternal;
   return kinetic;
+}
+
+template <int N>
+double BeamElement<N>::twoNodeForces(const States& s, const NodeVectors& vel, const NodeVectors& acc,
+                                     const Vec3& gravity, VecE& f, VecE& fInternal) const {
+  if constexpr (N == 2) {
+    // Local rotation phi = log(R_0^T R_1), K = skew(phi); psi_0 = -phi/2, psi_1 = phi/2 (elementKinematics).
+    const Mat3& r0 = s[0].rotation;
+    const Vec3 phi = logMap(r0.transpose() * s[1].rotation);
+    const double angle = phi.norm();
+    const RotationCoefficients full = rotationCoefficients(angle);
+    const RotationCoefficients half = rotationCoefficients(0.5 * angle);
+    // In K: exp(phi/2) = I + (sinc/2) K + (a/4) K^2, T(phi/2) = I + (a/2) K + (b/4) K^2,
+    // T(phi/2)^-1 = I - K/4 + (g/4) K^2, T(phi)^-1 = I - K/2 + g K^2 (transposes: K -> -K).
+    const Mat3 rr = r0 * rotationOperator(phi, 0.5 * half.sinc, 0.25 * half.a);  // R_r
+
+    // Stiffness point (psi = 0 there: T = I, R = R_r), as internalForcesWith.
+    const GaussPoint& sp = stiffnessPoints_[0];
+    const Vec3 dx = sp.dshape[0] * s[0].position + sp.dshape[1] * s[1].position;
+    const Vec3 dpsi = sp.dshape[0] * (-0.5 * phi) + sp.dshape[1] * (0.5 * phi);
+    const Vec3 gamma = rr.transpose() * dx;
+    Vec6 strain;
+    strain << gamma - sp.gamma0, dpsi - sp.kappa0;
+    const Vec6 stress = section_.stiffness * strain;
+    const Vec3 nl = stress.head<3>();  // material force resultant
+    const Vec3 ml = stress.tail<3>();  // material moment resultant
+    const Vec3 n = rr * nl;
+    const Vec3 vl = nl.cross(gamma);  // R_r^T (n x x')
+    const Vec3 fa = vl + 0.5 * ml.cross(dpsi);
+    const double w = sp.weight;
+    const Vec3 fl0 = (w * sp.shape[0]) * fa + (w * sp.dshape[0]) * ml;
+    const Vec3 fl1 = (w * sp.shape[1]) * fa + (w * sp.dshape[1]) * ml;
+    // p_i = T(psi_i)^-T fl_i: T(psi_0)^-T = T(phi/2)^-1, T(psi_1)^-T = T(phi/2)^-T.
+    const Vec3 p0 = applyRotationOperator(phi, -0.25, 0.25 * half.g, fl0);
+    const Vec3 p1 = applyRotationOperator(phi, 0.25, 0.25 * half.g, fl1);
+    // The reference rotation's share: b^T w = R_0 T(phi)^-T T(phi/2)^T R_0^T w / 2 with
+    // w = R_r wl; R_0^T R_r = exp(phi/2) commutes with both operators, so b^T w = R_r u / 2.
+    const Vec3 wl = w * vl - p0 - p1;
+    const Vec3 u = applyRotationOperator(phi, 0.5, full.g, applyRotationOperator(phi, -0.5 * half.a, 0.25 * half.b, wl));
+    fInternal.template segment<3>(0) = (w * sp.dshape[0]) * n;
+    fInternal.template segment<3>(6) = (w * sp.dshape[1]) * n;
+    fInternal.template segment<3>(3) = rr * (p0 + wl - 0.5 * u);
+    fInternal.template segment<3>(9) = rr * (p1 + 0.5 * u);
+
+    // Mass points at xi = -+1/sqrt(3): psi = xi phi/2, so the second point's local rotation is the
+    // first one's transpose (as inertialForcesWith).
+    const GaussPoint& m1 = massPoints_[1];
+    const double xi = m1.shape[1] - m1.shape[0];
+    const RotationCoefficients c = rotationCoefficients(0.5 * xi * angle);
+    const Mat3 local = rotationOperator(phi, 0.5 * xi * c.sinc, 0.25 * xi * xi * c.a);  // exp(xi phi/2)
+    f.setZero();
+    double kinetic = 0.0;
+    for (int p = 0; p < 2; ++p) {
+      const GaussPoint& gp = massPoints_[static_cast<std::size_t>(p)];
+      const Mat3 rotation = p == 1 ? Mat3(rr * local) : Mat3(rr * local.transpose());
+      const Vec6 v = gp.shape[0] * vel[0] + gp.shape[1] * vel[1];
+      const Vec6 a = gp.shape[0] * acc[0] + gp.shape[1] * acc[1];
+      Vec6 force;
+      double ke = 0.0;
+      pointInertiaForce(pointMass_, rotation, v, a, gravity, force, ke);
+      kinetic += gp.weight * ke;
+      f.template segment<6>(0) += (gp.weight * gp.shape[0]) * force;
+      f.template segment<6>(6) += (gp.weight * gp.shape[1]) * force;
+    }
+    f += fInternal;
+    return kinetic;
+  } else {
+    (void)s, (void)vel, (void)acc, (void)gravity, (void)f, (void)fInternal;
+    throw std::logic_error("BeamElement::twoNodeForces on a three-node element");
+  }
 }
 
 template <int N>

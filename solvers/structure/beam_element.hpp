@@ -191,6 +191,12 @@ class BeamElement {
                             const NodeVectors& acc, const Vec3& gravity, double massFactor,
                             double dampingFactor, VecE& f, MatE* iteration) const;
   void setInitialStrains(GaussPoint& gp, const States& ref) const;
+  // internalAndInertialForces of the two-node element, fused: the same equations as
+  // internalForcesWith + inertialForcesWith, with every operator of the local rotation phi
+  // (exp(phi/2), T(phi/2), T(phi/2)^-1, T(phi)^-1: polynomials in skew(phi)) applied to vectors
+  // from scalar coefficients instead of formed, and no variation-map or tangent storage.
+  double twoNodeForces(const States& s, const NodeVectors& vel, const NodeVectors& acc, const Vec3& gravity,
+                       VecE& f, VecE& fInternal) const;
 
   std::array<int, N> nodes_;
   BeamSection section_;

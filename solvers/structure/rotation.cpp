@@ -108,6 +108,18 @@ Mat3 combine(const Vec3& p, double d, double k, double q) {
 
 }  // namespace
 
+RotationCoefficients rotationCoefficients(double phi) {
+  const double p2 = phi * phi;
+  if (phi < kSeriesAngle) return {evalSeries(kSinc, p2), evalSeries(kA, p2), evalSeries(kB, p2), evalSeries(kG, p2)};
+  // sin and cos of the half angle only (one sincos): sin phi = 2 sh ch, 1 - cos phi = 2 sh^2.
+  const double sh = std::sin(0.5 * phi);
+  const double ch = std::cos(0.5 * phi);
+  const double sn = 2.0 * sh * ch;
+  return {sn / phi, 2.0 * sh * sh / p2, (phi - sn) / (p2 * phi), (1.0 - 0.5 * phi * ch / sh) / p2};
+}
+
+Mat3 rotationOperator(const Vec3& p, double x, double y) { return combine(p, 1.0 - y * p.squaredNorm(), x, y); }
+
 Mat3 skew(const Vec3& a) {
   Mat3 m;
   m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;

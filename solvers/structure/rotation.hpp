@@ -53,6 +53,29 @@ Mat3 tangentOperatorJacobian(const Vec3& psi, const Vec3& b);
 // a and q. Needed for the consistent tangent of beam curvatures.
 Mat3 tangentOperatorSecondDerivative(const Vec3& psi, const Vec3& a, const Vec3& b);
 
+// The scalar coefficients of the operators above at the angle phi = |psi| (series below the same
+// small angle as the matrix functions, so they agree with them to round-off): with K = skew(psi),
+//   exp(psi) = I + sinc K + a K^2,  T(psi) = I + a K + b K^2,  T(psi)^-1 = I - K/2 + g K^2.
+// Every such operator is a polynomial in K, so products of them (also at psi/2: skew(psi/2) = K/2)
+// commute and can be applied to vectors without forming a 3 x 3 matrix (applyRotationOperator):
+// the two-node beam's residual does this.
+struct RotationCoefficients {
+  double sinc = 1.0;  // sin(phi)/phi
+  double a = 0.5;     // (1 - cos phi)/phi^2
+  double b = 1.0 / 6.0;   // (phi - sin phi)/phi^3
+  double g = 1.0 / 12.0;  // (1 - (phi/2) cot(phi/2))/phi^2
+};
+RotationCoefficients rotationCoefficients(double phi);
+
+// I + x skew(p) + y skew(p)^2, formed entry by entry (no 3 x 3 products).
+Mat3 rotationOperator(const Vec3& p, double x, double y);
+
+// (I + x skew(p) + y skew(p)^2) v, applied: two cross products.
+inline Vec3 applyRotationOperator(const Vec3& p, double x, double y, const Vec3& v) {
+  const Vec3 c = p.cross(v);
+  return v + x * c + y * p.cross(c);
+}
+
 // Composition of rotation vectors: log(exp(a) * exp(b)).
 Vec3 composeRotationVectors(const Vec3& a, const Vec3& b);
 

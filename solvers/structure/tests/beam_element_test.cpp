@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 #include <utility>
@@ -193,6 +194,59 @@ TYPED_TEST(BeamElementTyped, MassMatrixGivesRigidBodyKineticEnergy) {
   v.setZero();
   for (int i = 0; i < N; ++i) v(6 * i + 3) = 1.0;
   EXPECT_NEAR(v.dot(m * v), 0.3 * 2.0, 1e-12);
+}
+
+// The dynamic residual's fused two-node path (internalAndInertialForces: operators of the local
+// rotation applied from scalar coefficients) against the separate internal and inertial forces of
+// the general path, at deformed states on both sides of the series switch (element rotations
+// from ~1e-3 to ~2 rad), with a coupled stiffness, a centre-of-mass offset, full inertia, gravity
+// and random velocities and accelerations.
+TEST(BeamElement2, FusedResidualMatchesInternalPlusInertialForces) {
+  BeamSection section = coupledSection();
+  const double m = 2.0;
+  const Vec3 xi(0.0, 0.03, -0.02);
+  Mat3 j0;
+  j0 << 0.3, 0.01, -0.02, 0.01, 0.1, 0.005, -0.02, 0.005, 0.2;
+  section.mass.setZero();
+  section.mass.topLeftCorner<3, 3>() = m * Mat3::Identity();
+  section.mass.topRightCorner<3, 3>() = -m * skew(xi);
+  section.mass.bottomLeftCorner<3, 3>() = m * skew(xi);
+  section.mass.bottomRightCorner<3, 3>() = j0;
+  const auto ref = curvedReference<2>();
+  const Beam2 e(std::array<int, 2>{}, section, ref);
+  const Vec3 gravity(0.3, -9.81, 1.2);
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  double worstInternal = 0.0;
+  for (const double amp : {1e-3, 0.05, 0.3, 0.8, 1.0}) {
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      const auto st = perturb<2>(ref, amp, seed);
+      Beam2::NodeVectors vel;
+      Beam2::NodeVectors acc;
+      for (int i = 0; i < 2; ++i) {
+        for (int k = 0; k < 6; ++k) {
+          vel[static_cast<std::size_t>(i)](k) = 3.0 * u(gen);
+          acc[static_cast<std::size_t>(i)](k) = 20.0 * u(gen);
+        }
+      }
+      Beam2::VecE fInt;
+      Beam2::VecE fIne;
+      e.internalForces(st, fInt);
+      const double kinetic = e.inertialForces(st, vel, acc, gravity, 0.0, 0.0, fIne, nullptr);
+      Beam2::VecE f;
+      Beam2::VecE fInternal;
+      const double fusedKinetic = e.internalAndInertialForces(st, vel, acc, gravity, f, fInternal);
+      const Beam2::VecE expected = fInt + fIne;
+      worst = std::max(worst, (f - expected).norm() / expected.norm());
+      worstInternal = std::max(worstInternal, (fInternal - fInt).norm() / std::max(fInt.norm(), 1e-300));
+      EXPECT_NEAR(fusedKinetic, kinetic, 1e-13 * kinetic);
+    }
+  }
+  std::printf("  fused two-node residual: largest relative difference %.2e (internal part %.2e)\n", worst,
+              worstInternal);
+  EXPECT_LT(worst, 1e-13);
+  EXPECT_LT(worstInternal, 1e-12);
 }
 
 }  // namespace
