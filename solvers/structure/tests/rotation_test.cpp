@@ -83,6 +83,28 @@ TEST(Rotation, TangentOperatorFromFiniteDifferencesOfExp) {
   }
 }
 
+TEST(Rotation, ScalarCoefficientsRebuildTheOperators) {
+  // rotationCoefficients feeds the fused two-node beam residual: exp, T and T^-1 rebuilt from them
+  // (formed and applied) equal the matrix functions, and the closed forms agree with the series
+  // at the switch.
+  std::mt19937 gen(9);
+  for (double phi : {0.0, 1e-7, 0.02, 0.3, 0.5 - 1e-9, 0.5 + 1e-9, 1.7, 3.0}) {
+    const Vec3 psi = phi * randomAxis(gen);
+    const RotationCoefficients c = rotationCoefficients(phi);
+    EXPECT_LT((rotationOperator(psi, c.sinc, c.a) - expMap(psi)).norm(), 4e-15) << "phi = " << phi;
+    EXPECT_LT((rotationOperator(psi, c.a, c.b) - tangentOperator(psi)).norm(), 4e-15) << "phi = " << phi;
+    EXPECT_LT((rotationOperator(psi, -0.5, c.g) - tangentOperatorInverse(psi)).norm(), 1e-14) << "phi = " << phi;
+    const Vec3 v = randomAxis(gen);
+    EXPECT_LT((applyRotationOperator(psi, c.a, c.b, v) - tangentOperator(psi) * v).norm(), 4e-15);
+  }
+  const RotationCoefficients below = rotationCoefficients(0.5 - 1e-12);
+  const RotationCoefficients above = rotationCoefficients(0.5 + 1e-12);
+  EXPECT_NEAR(below.sinc, above.sinc, 1e-12);
+  EXPECT_NEAR(below.a, above.a, 1e-12);
+  EXPECT_NEAR(below.b, above.b, 1e-12);
+  EXPECT_NEAR(below.g, above.g, 1e-12);
+}
+
 TEST(Rotation, TangentOperatorDerivativeFromFiniteDifferences) {
   std::mt19937 gen(5);
   for (double phi : {0.0, 1e-6, 0.2, 0.4999, 0.5001, 2.0, 3.0}) {
