@@ -168,6 +168,22 @@ Mat3 matrixFromQuaternion(const Vec4& qIn) {
 }
 
 Vec3 logMap(const Mat3& r) {
+  // psi depends on the quaternion only through v/|v| and atan2(|v|, w), both invariant under a
+  // positive scaling of q: in Shepperd's trace branch (angles up to at least 2 pi/3, all the beam's
+  // element rotations) 4 w q = (1 + tr, r21 - r12, r02 - r20, r10 - r01) needs no square root and
+  // no division.
+  const double tr = r.trace();
+  if (tr >= r(0, 0) && tr >= r(1, 1) && tr >= r(2, 2)) {
+    const double w = 1.0 + tr;  // 4 w^2 > 0
+    const Vec3 v(r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1));
+    const double s2 = v.squaredNorm();
+    if (s2 < 1e-12 * w * w) {
+      // sin(phi/2)/cos(phi/2) < 1e-6: atan2(s, w)/s = (1/w)(1 - s^2/(3 w^2) + ...).
+      return (2.0 / w) * (1.0 - s2 / (3.0 * w * w)) * v;
+    }
+    const double s = std::sqrt(s2);
+    return (2.0 * std::atan2(s, w) / s) * v;
+  }
   const Vec4 q = quaternionFromMatrix(r);
   const Vec3 v = q.tail<3>();
   const double s = v.norm();   // sin(phi/2)
