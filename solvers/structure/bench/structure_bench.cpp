@@ -24,6 +24,7 @@
 // structure_ref_blade_realtime_factor for the reference blade with seven two-node elements.
 #include "solvers/structure/dynamic_solver.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -88,6 +89,7 @@ struct RunResult {
   double allocationsPerStep = 0.0;
   long setupAllocations = 0;  // building the model and the solver: shows the counter counts
   Vec3 tip = Vec3::Zero();  // first blade's tip in the rotating hub frame
+  std::vector<Vec3> tipHistory;  // the same after every step (reserved before the timed loop)
   DynamicStats stats;
 };
 
@@ -187,6 +189,7 @@ RunResult run(const Case& c, const Variant& v) {
   DynamicSolver solver(model, opt);
   RunResult r;
   r.dofs = model.freeDofCount();
+  r.tipHistory.reserve(kSteps);
   const long allocations0 = gAllocations.load();
   r.setupAllocations = allocations0 - setup0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -197,6 +200,8 @@ RunResult run(const Case& c, const Variant& v) {
       std::printf("  step %d failed: %s\n", s, rep.failure.c_str());
       return r;
     }
+    const auto& q = model.state();
+    r.tipHistory.push_back(q.front().rotation.transpose() * q[static_cast<std::size_t>(tip)].position);
   }
   r.seconds = cpuSeconds() - c0;
   r.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -230,6 +235,15 @@ void print(const char* label, const RunResult& r) {
               static_cast<double>(s.jacobianEvaluations) / static_cast<double>(s.steps), assembly * perStep,
               factor * perStep, solve * perStep, assembly * perIter, factor * perIter, r.realTimeFactor,
               kSteps * kStep / r.wallSeconds, r.allocationsPerStep, r.tip.x(), r.tip.y(), r.tip.z());
+}
+
+// Largest distance between two runs' tips over all steps (m).
+double largestTipDifference(const RunResult& a, const RunResult& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < std::min(a.tipHistory.size(), b.tipHistory.size()); ++i) {
+    d = std::max(d, (a.tipHistory[i] - b.tipHistory[i]).norm());
+  }
+  return d;
 }
 
 bool agrees(const RunResult& a, const RunResult& b) {
@@ -276,6 +290,10 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
   r.nodeCorotated = run(c, kNodeCorotated);
   print(label(c, kNodeCorotated).c_str(), r.nodeCorotated);
   r.best = best(r.full, r.modified, r.corotated, r.extrapolated, r.nodeCorotated);
+  std::printf("  tip against full Newton, largest difference over all %d steps: modified %.1e m, co-rotated %.1e m, "
+              "extrapolated %.1e m, node-co-rotated %.1e m\n",
+              kSteps, largestTipDifference(r.full, r.modified), largestTipDifference(r.full, r.corotated),
+              largestTipDifference(r.full, r.extrapolated), largestTipDifference(r.full, r.nodeCorotated));
   return r;
 }
 
