@@ -29,7 +29,8 @@
 // step, up to maxStepCuts times, and the report says why it failed.
 // Modified Newton (optional): the factorized iteration matrix is kept across iterations and steps
 // and refreshed only when the residual contracts by less than reuseContraction per iteration, or
-// the step size changed; with corotationNode set, the kept matrix is turned with that node.
+// the step size changed; with corotationNode set, the kept matrix is turned with that node, with
+// corotateNodes node by node (each node's blocks with its own rotation since the factorization).
 // Predictor (DynamicSolverOptions::predictor): constant spatial acceleration, or the accelerations
 // of the last steps extrapolated in the frame of corotationNode (DynamicPredictor below).
 //

@@ -11,15 +11,17 @@
 //  3. What each measure bought, A/B in this run: finite-difference rotational tangent columns
 //     (the earlier code) against the analytic consistent tangent, full against modified Newton
 //     (factorization reused while it converges), and modified Newton with the reused matrix
-//     turned with the hub (DynamicSolverOptions::corotationNode); the allocation count of the step
-//     loop is printed (malloc interposed below) to show there is none to remove.
+//     turned with the hub (DynamicSolverOptions::corotationNode), with the extrapolated predictor,
+//     and turned node by node (DynamicSolverOptions::corotateNodes); the allocation count of the
+//     step loop is printed (malloc interposed below) to show there is none to remove, and each
+//     variant's largest tip difference from full Newton over all steps (its accuracy).
 // Times: CPU time of the process (what BeamDyn's "simulated s / CPU s" counts, and less exposed to
 // the other jobs on this shared machine than wall time, which is printed too). The split into "assembly"
 // (residual-only plus residual-and-matrix assemblies), "factor" (KLU numeric refactorization) and
 // "solve" (triangular solves) is the solver's wall-clock split, applied as shares to the CPU time;
 // per step and per Newton iteration.
-// The RESULT lines report, for each case, the fastest of full, modified and co-rotated modified
-// Newton whose final tip position agrees with full Newton's to 1e-5 of the blade length:
+// The RESULT lines report, for each case, the fastest of full Newton and the modified-Newton
+// variants whose final tip position agrees with full Newton's to 1e-5 of the blade length:
 // structure_realtime_factor_7el for the rotor with seven elements per blade,
 // structure_ref_blade_realtime_factor for the reference blade with seven two-node elements.
 #include "solvers/structure/dynamic_solver.hpp"
