@@ -487,14 +487,17 @@ TEST(ValidationJointDrift, SphericalPendulum) {
 
 // Hub driven at Omega by a revolute joint to the ground (the relative rotation prescribed by a time
 // function), three rigid uniform blades on flap hinges at offset e R. Blade 0 gets a flap rate.
-// Flap of a uniform rigid blade: nu^2 = 1 + 3 e / (2 (1 - e)) per rev^2.
-TEST(ValidationFlapHinge, SpinningHubDriftAndFlapFrequency) {
-  const double omega = 2.0 * kPi;  // 1 rev/s
+struct HingedRotor {
+  StructuralModel model;
+  std::vector<int> blades;
+  std::vector<int> hinges;
+};
+
+void buildHingedRotor(HingedRotor& r, double omega, double e) {
   const double radius = 1.0;
-  const double e = 0.1;
   const double lb = (1.0 - e) * radius;
   const double mb = 1.0;
-  StructuralModel model;
+  StructuralModel& model = r.model;
   const int hub = model.addNode(Vec3::Zero());
   RigidBody hubBody;
   hubBody.node = hub;
@@ -502,8 +505,6 @@ TEST(ValidationFlapHinge, SpinningHubDriftAndFlapFrequency) {
   hubBody.inertia = Vec3(1.0, 1.0, 2.0).asDiagonal();
   model.addRigidBody(hubBody);
   model.addJoint({JointType::Revolute, -1, hub, Vec3::UnitZ(), TimeFunction::constantRate(0.0, omega)});
-  std::vector<int> blades;
-  std::vector<int> hinges;
   for (int k = 0; k < 3; ++k) {
     const double az = 2.0 * kPi * k / 3.0;
     const int b = model.addNode(rotZ(az) * Vec3(e * radius, 0.0, 0.0), rotZ(az));
@@ -514,21 +515,77 @@ TEST(ValidationFlapHinge, SpinningHubDriftAndFlapFrequency) {
     body.inertia = Vec3(0.0, mb * lb * lb / 12.0, mb * lb * lb / 12.0).asDiagonal();
     model.addRigidBody(body);
     // Flap hinge axis: the blade's chordwise axis, written in the hub frame.
-    hinges.push_back(model.addJoint({JointType::Revolute, hub, b, rotZ(az) * Vec3::UnitY(), std::nullopt}));
-    blades.push_back(b);
+    r.hinges.push_back(model.addJoint({JointType::Revolute, hub, b, rotZ(az) * Vec3::UnitY(), std::nullopt}));
+    r.blades.push_back(b);
   }
   model.finalize();
   const Vec3 w(0.0, 0.0, omega);
   const double flapRate = 0.05 * omega;
   model.velocities()[static_cast<std::size_t>(hub)] << Vec3::Zero(), w;
   for (int k = 0; k < 3; ++k) {
-    const auto i = static_cast<std::size_t>(blades[static_cast<std::size_t>(k)]);
+    const auto i = static_cast<std::size_t>(r.blades[static_cast<std::size_t>(k)]);
     const Vec3 x = model.state()[i].position;
     const Vec3 axis = model.state()[i].rotation * Vec3::UnitY();
     const double rate = k == 0 ? flapRate : 0.0;
     model.velocities()[i] << w.cross(x), w + rate * axis;
     model.accelerations()[i] << w.cross(w.cross(x)), rate * w.cross(axis);
   }
+}
+
+// Node-by-node co-rotation with joints (the multiplier rows and columns are not turned): on the
+// hinged rotor, modified Newton with corotateNodes follows full Newton's flap to the tolerances and
+// keeps the constraints. It does not converge fast here (when written, over 3 revolutions: full
+// Newton 864 iterations; modified Newton 3631 iterations and 143 matrices plain, 4603 and 93
+// co-rotated with the hub, 4604 and 93 node by node): with multipliers the kept matrix goes stale
+// whichever way it is turned, so no speed is asserted.
+TEST(DynamicSolver, NodeCorotationWithJointsMatchesFullNewton) {
+  const double omega = 2.0 * kPi;
+  std::vector<double> flap[2];
+  long iterations[2] = {0, 0};
+  long matrices[2] = {0, 0};
+  double drift = 0.0;
+  for (int variant = 0; variant < 2; ++variant) {
+    HingedRotor r;
+    buildHingedRotor(r, omega, 0.1);
+    DynamicSolverOptions opt;
+    opt.rhoInf = 0.9;
+    opt.timeStep = 1.0 / 144.0;
+    opt.residualTolerance = 1e-10;
+    opt.incrementTolerance = 1e-10;
+    opt.modifiedNewton = variant == 1;
+    opt.corotateNodes = variant == 1;
+    DynamicSolver solver(r.model, opt);
+    for (int s = 0; s < 3 * 144; ++s) {
+      const DynamicStepReport rep = solver.step();
+      ASSERT_TRUE(rep.converged) << "variant " << variant << ": " << rep.failure;
+      flap[variant].push_back(r.model.jointAngle(r.hinges[0]));
+      if (variant == 1) drift = std::max(drift, r.model.constraintViolation());
+    }
+    iterations[variant] = solver.stats().iterations;
+    matrices[variant] = solver.stats().jacobianEvaluations;
+  }
+  double worst = 0.0;
+  double amplitude = 0.0;
+  for (std::size_t i = 0; i < flap[0].size(); ++i) {
+    worst = std::max(worst, std::abs(flap[1][i] - flap[0][i]));
+    amplitude = std::max(amplitude, std::abs(flap[0][i]));
+  }
+  std::printf("  hinged rotor, 3 revolutions: flap amplitude %.4f rad, node-co-rotated vs full Newton %.2e rad; "
+              "iterations %ld / %ld, matrices %ld / %ld; constraint violation %.2e\n",
+              amplitude, worst, iterations[0], iterations[1], matrices[0], matrices[1], drift);
+  EXPECT_GT(amplitude, 1e-3);  // the blade does flap
+  EXPECT_LT(worst, 1e-8);
+  EXPECT_LT(drift, 1e-10);
+}
+
+// Flap of a uniform rigid blade: nu^2 = 1 + 3 e / (2 (1 - e)) per rev^2.
+TEST(ValidationFlapHinge, SpinningHubDriftAndFlapFrequency) {
+  const double omega = 2.0 * kPi;  // 1 rev/s
+  const double e = 0.1;
+  HingedRotor r;
+  buildHingedRotor(r, omega, e);
+  StructuralModel& model = r.model;
+  const std::vector<int>& hinges = r.hinges;
   DynamicSolverOptions opt;
   // rho_inf = 1 is not used: on the index-3 constrained equations the undamped scheme lets the
   // hinge flap grow after a few revolutions (seen here); slight damping of the highest modes
