@@ -61,6 +61,7 @@ DynamicSolver::DynamicSolver(StructuralModel& model, DynamicSolverOptions option
   a_ = model_.accelerations();
   du_.assign(static_cast<std::size_t>(nodes), Vec6::Zero());
   rotationMaps_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
+  if (options_.corotateNodes) factoredNodeRotations_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
   setCoefficients(options_.timeStep);
   if (model_.multiplierCount() > 0) {
     // Scale constraints like the iteration matrix they sit in (Bottasso, Bauchau & Cardona):
@@ -176,8 +177,7 @@ bool DynamicSolver::refreshMatrix(double h, std::string& failure) {
     factoredRotation_ = model_.state()[static_cast<std::size_t>(options_.corotationNode)].rotation;
   }
   if (options_.corotateNodes) {
-    const auto& q = model_.state();
-    factoredNodeRotations_.resize(q.size());  // allocates once
+    const auto& q = model_.state();  // factoredNodeRotations_ sized in the constructor
     for (const int n : freeNodes_) factoredNodeRotations_[static_cast<std::size_t>(n)] = q[static_cast<std::size_t>(n)].rotation;
   }
   return true;
