@@ -108,6 +108,18 @@ Mat3 combine(const Vec3& p, double d, double k, double q) {
 
 }  // namespace
 
+RotationCoefficients rotationCoefficients(double phi) {
+  const double p2 = phi * phi;
+  if (phi < kSeriesAngle) return {evalSeries(kSinc, p2), evalSeries(kA, p2), evalSeries(kB, p2), evalSeries(kG, p2)};
+  // sin and cos of the half angle only (one sincos): sin phi = 2 sh ch, 1 - cos phi = 2 sh^2.
+  const double sh = std::sin(0.5 * phi);
+  const double ch = std::cos(0.5 * phi);
+  const double sn = 2.0 * sh * ch;
+  return {sn / phi, 2.0 * sh * sh / p2, (phi - sn) / (p2 * phi), (1.0 - 0.5 * phi * ch / sh) / p2};
+}
+
+Mat3 rotationOperator(const Vec3& p, double x, double y) { return combine(p, 1.0 - y * p.squaredNorm(), x, y); }
+
 Mat3 skew(const Vec3& a) {
   Mat3 m;
   m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
@@ -156,6 +168,22 @@ Mat3 matrixFromQuaternion(const Vec4& qIn) {
 }
 
 Vec3 logMap(const Mat3& r) {
+  // psi depends on the quaternion only through v/|v| and atan2(|v|, w), both invariant under a
+  // positive scaling of q: in Shepperd's trace branch (angles up to at least 2 pi/3, all the beam's
+  // element rotations) 4 w q = (1 + tr, r21 - r12, r02 - r20, r10 - r01) needs no square root and
+  // no division.
+  const double tr = r.trace();
+  if (tr >= r(0, 0) && tr >= r(1, 1) && tr >= r(2, 2)) {
+    const double w = 1.0 + tr;  // 4 w^2 > 0
+    const Vec3 v(r(2, 1) - r(1, 2), r(0, 2) - r(2, 0), r(1, 0) - r(0, 1));
+    const double s2 = v.squaredNorm();
+    if (s2 < 1e-12 * w * w) {
+      // sin(phi/2)/cos(phi/2) < 1e-6: atan2(s, w)/s = (1/w)(1 - s^2/(3 w^2) + ...).
+      return (2.0 / w) * (1.0 - s2 / (3.0 * w * w)) * v;
+    }
+    const double s = std::sqrt(s2);
+    return (2.0 * std::atan2(s, w) / s) * v;
+  }
   const Vec4 q = quaternionFromMatrix(r);
   const Vec3 v = q.tail<3>();
   const double s = v.norm();   // sin(phi/2)

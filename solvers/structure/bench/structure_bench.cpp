@@ -11,19 +11,22 @@
 //  3. What each measure bought, A/B in this run: finite-difference rotational tangent columns
 //     (the earlier code) against the analytic consistent tangent, full against modified Newton
 //     (factorization reused while it converges), and modified Newton with the reused matrix
-//     turned with the hub (DynamicSolverOptions::corotationNode); the allocation count of the step
-//     loop is printed (malloc interposed below) to show there is none to remove.
+//     turned with the hub (DynamicSolverOptions::corotationNode), with the extrapolated predictor,
+//     and turned node by node (DynamicSolverOptions::corotateNodes); the allocation count of the
+//     step loop is printed (malloc interposed below) to show there is none to remove, and each
+//     variant's largest tip difference from full Newton over all steps (its accuracy).
 // Times: CPU time of the process (what BeamDyn's "simulated s / CPU s" counts, and less exposed to
 // the other jobs on this shared machine than wall time, which is printed too). The split into "assembly"
 // (residual-only plus residual-and-matrix assemblies), "factor" (KLU numeric refactorization) and
 // "solve" (triangular solves) is the solver's wall-clock split, applied as shares to the CPU time;
 // per step and per Newton iteration.
-// The RESULT lines report, for each case, the fastest of full, modified and co-rotated modified
-// Newton whose final tip position agrees with full Newton's to 1e-5 of the blade length:
+// The RESULT lines report, for each case, the fastest of full Newton and the modified-Newton
+// variants whose final tip position agrees with full Newton's to 1e-5 of the blade length:
 // structure_realtime_factor_7el for the rotor with seven elements per blade,
 // structure_ref_blade_realtime_factor for the reference blade with seven two-node elements.
 #include "solvers/structure/dynamic_solver.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -64,12 +67,14 @@ struct Variant {
   bool finiteDifferenceTangent;
   bool corotated;  // modified Newton's reused matrix turned with the hub (corotationNode)
   bool extrapolated = false;  // DynamicPredictor::Extrapolated (in the hub's frame)
+  bool nodeCorotated = false;  // each node's blocks turned with its own rotation (corotateNodes)
 };
 constexpr Variant kFullFd{"FD tangent, full Newton", false, true, false};
 constexpr Variant kFull{"analytic, full Newton", false, false, false};
 constexpr Variant kModified{"analytic, modified Newton", true, false, false};
 constexpr Variant kCorotated{"analytic, modified, co-rotated", true, false, true};
 constexpr Variant kExtrapolated{"co-rotated, extrapolated predictor", true, false, true, true};
+constexpr Variant kNodeCorotated{"node-co-rotated, extrapolated", true, false, true, true, true};
 
 struct Case {
   int blades = 1;         // 1: the reference blade (root at the shaft, no precone)
@@ -86,6 +91,7 @@ struct RunResult {
   double allocationsPerStep = 0.0;
   long setupAllocations = 0;  // building the model and the solver: shows the counter counts
   Vec3 tip = Vec3::Zero();  // first blade's tip in the rotating hub frame
+  std::vector<Vec3> tipHistory;  // the same after every step (reserved before the timed loop)
   DynamicStats stats;
 };
 
@@ -181,9 +187,11 @@ RunResult run(const Case& c, const Variant& v) {
   opt.corotationNode = v.corotated ? 0 : -1;  // node 0: the hub (rotor) or the root (reference blade)
   opt.reuseContraction = gReuseContraction;
   if (v.extrapolated) opt.predictor = DynamicPredictor::Extrapolated;
+  opt.corotateNodes = v.nodeCorotated;
   DynamicSolver solver(model, opt);
   RunResult r;
   r.dofs = model.freeDofCount();
+  r.tipHistory.reserve(kSteps);
   const long allocations0 = gAllocations.load();
   r.setupAllocations = allocations0 - setup0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -194,6 +202,8 @@ RunResult run(const Case& c, const Variant& v) {
       std::printf("  step %d failed: %s\n", s, rep.failure.c_str());
       return r;
     }
+    const auto& q = model.state();
+    r.tipHistory.push_back(q.front().rotation.transpose() * q[static_cast<std::size_t>(tip)].position);
   }
   r.seconds = cpuSeconds() - c0;
   r.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -229,15 +239,24 @@ void print(const char* label, const RunResult& r) {
               kSteps * kStep / r.wallSeconds, r.allocationsPerStep, r.tip.x(), r.tip.y(), r.tip.z());
 }
 
+// Largest distance between two runs' tips over all steps (m).
+double largestTipDifference(const RunResult& a, const RunResult& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < std::min(a.tipHistory.size(), b.tipHistory.size()); ++i) {
+    d = std::max(d, (a.tipHistory[i] - b.tipHistory[i]).norm());
+  }
+  return d;
+}
+
 bool agrees(const RunResult& a, const RunResult& b) {
   return a.ok && b.ok && (a.tip - b.tip).norm() < 1e-5 * kBladeLength;
 }
 
 // Modified Newton counts only if it lands on the full-Newton answer (to the Newton tolerance).
 double best(const RunResult& full, const RunResult& modified, const RunResult& corotated,
-            const RunResult& extrapolated) {
+            const RunResult& extrapolated, const RunResult& nodeCorotated) {
   double f = full.ok ? full.realTimeFactor : 0.0;
-  for (const RunResult* r : {&modified, &corotated, &extrapolated}) {
+  for (const RunResult* r : {&modified, &corotated, &extrapolated, &nodeCorotated}) {
     if (agrees(full, *r) && r->realTimeFactor > f) f = r->realTimeFactor;
   }
   return f;
@@ -252,7 +271,7 @@ std::string label(const Case& c, const Variant& v) {
 
 // Runs and prints the variants of one case (the FD tangent only when asked: it is slow).
 struct CaseRuns {
-  RunResult fd, full, modified, corotated, extrapolated;
+  RunResult fd, full, modified, corotated, extrapolated, nodeCorotated;
   double best = 0.0;
 };
 
@@ -270,7 +289,13 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
   print(label(c, kCorotated).c_str(), r.corotated);
   r.extrapolated = run(c, kExtrapolated);
   print(label(c, kExtrapolated).c_str(), r.extrapolated);
-  r.best = best(r.full, r.modified, r.corotated, r.extrapolated);
+  r.nodeCorotated = run(c, kNodeCorotated);
+  print(label(c, kNodeCorotated).c_str(), r.nodeCorotated);
+  r.best = best(r.full, r.modified, r.corotated, r.extrapolated, r.nodeCorotated);
+  std::printf("  tip against full Newton, largest difference over all %d steps: modified %.1e m, co-rotated %.1e m, "
+              "extrapolated %.1e m, node-co-rotated %.1e m\n",
+              kSteps, largestTipDifference(r.full, r.modified), largestTipDifference(r.full, r.corotated),
+              largestTipDifference(r.full, r.extrapolated), largestTipDifference(r.full, r.nodeCorotated));
   return r;
 }
 
@@ -279,21 +304,34 @@ CaseRuns runCase(const Case& c, bool withFiniteDifferences) {
 // Options (for profiling and tuning; the default is the whole benchmark):
 //   --rotor N         only the rotor with N elements per blade (all three Newton variants)
 //   --contraction C   modified Newton's refresh threshold (default DynamicSolverOptions: 0.5)
-//   --profile N       only the fastest variant (co-rotated modified Newton, extrapolated predictor) of
-//                     the rotor with N elements (for valgrind and perf)
+//   --profile N       only the fastest variant (modified Newton co-rotated node by node, extrapolated
+//                     predictor) of the rotor with N elements (for valgrind and perf)
+//   --variant V       with --profile: `nodes` (default, the above) or `hub` (session 4's fastest: the
+//                     kept matrix turned with the hub only), for same-minute A/B runs
 int main(int argc, char** argv) {
   int only = 0;
   int profile = 0;
+  const Variant* profileVariant = &kNodeCorotated;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--rotor") {
       only = std::atoi(argv[i + 1]);
     } else if (key == "--profile") {
       profile = std::atoi(argv[i + 1]);
+    } else if (key == "--variant") {
+      const std::string v = argv[i + 1];
+      if (v == "nodes") {
+        profileVariant = &kNodeCorotated;
+      } else if (v == "hub") {
+        profileVariant = &kExtrapolated;
+      } else {
+        std::fprintf(stderr, "structure_bench: --variant expects 'nodes' or 'hub', found '%s'\n", v.c_str());
+        return 2;
+      }
     } else if (key == "--contraction") {
       gReuseContraction = std::atof(argv[i + 1]);
     } else {
-      std::fprintf(stderr, "structure_bench: unknown option '%s' (expected --rotor N, --profile N or --contraction C)\n",
+      std::fprintf(stderr, "structure_bench: unknown option '%s' (expected --rotor N, --profile N, --variant V or --contraction C)\n",
                    key.c_str());
       return 2;
     }
@@ -306,8 +344,8 @@ int main(int argc, char** argv) {
               "refresh below contraction %.2f\n\n",
               kStep, kOmega, kSteps, kSteps * kStep, gReuseContraction);
   if (profile > 0) {
-    const RunResult r = run(Case{4, profile, 2}, kExtrapolated);
-    print(label(Case{4, profile, 2}, kExtrapolated).c_str(), r);
+    const RunResult r = run(Case{4, profile, 2}, *profileVariant);
+    print(label(Case{4, profile, 2}, *profileVariant).c_str(), r);
     return r.ok ? 0 : 1;
   }
   if (only > 0) {
