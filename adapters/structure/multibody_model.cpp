@@ -462,6 +462,13 @@ class Checker {
               fmt::format("expected no corotation node with integrator {} (the co-rotated kept matrix is tested "
                           "with generalized-alpha only), found '{}'",
                           cf::MbSolver::Integrator_Name(s.integrator()), s.corotation_node()));
+    if (s.corotate_nodes() && !s.modified_newton())
+      problem("solver.corotate_nodes", "expected modified_newton: true with corotate_nodes (it turns the kept matrix), "
+                                       "found modified_newton false");
+    if (s.corotate_nodes() && s.integrator() != cf::MbSolver::GENERALIZED_ALPHA)
+      problem("solver.corotate_nodes",
+              fmt::format("expected the GENERALIZED_ALPHA integrator with corotate_nodes (tested with it only), found {}",
+                          cf::MbSolver::Integrator_Name(s.integrator())));
     if (s.rho_inf() < 0.0 || s.rho_inf() >= 1.0)
       problem("solver.rho_inf", fmt::format("expected rho_inf in [0, 1) (1 is unsafe: see solvers/structure/README.md; "
                                             "0: default 0.6), found {}",

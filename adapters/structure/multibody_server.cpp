@@ -122,6 +122,7 @@ class MultibodyServer final : public runtime::Server {
     options.modifiedNewton = s.modified_newton();
     if (!s.corotation_node().empty()) options.corotationNode = built_.nodes.at(s.corotation_node());
     if (s.extrapolated_predictor()) options.predictor = structure::DynamicPredictor::Extrapolated;
+    options.corotateNodes = s.corotate_nodes();
     solver_ = std::make_unique<structure::DynamicSolver>(m, options);
     // The dynamic solver picks its own constraint scale; the physical reactions s lambda of the
     // equilibrium must not change with it.

@@ -24,7 +24,7 @@ namespace {
 // A pitch bearing driven by an actuator, a three-node blade with a follower distributed load, an
 // offset tip mass, gravity and substeps: every kind of carried state (ramps, multipliers, unwrapped
 // joint angle, pseudo-accelerations).
-std::string checkpointCase(bool modified, bool predictor = false) {
+std::string checkpointCase(bool modified, bool predictor = false, bool corotate_nodes = false) {
   return fmt::format(R"(
 name: "checkpoint"
 time {{ start: 0 end: 1 dt: 0.01 }}
@@ -41,7 +41,7 @@ participants {{ name: "blade" role: STRUCTURE model: "multibody" multibody {{
   joints {{ name: "bearing" type: REVOLUTE node_b: "p0" axis {{ x: 1 }} driver {{ actuator: "ctl.pitch" scale: 0.5 }} }}
   distributed_loads {{ beams: ["e0", "e1"] force_start {{ z: 40 }} force_end {{ z: 10 }} moment_start {{ x: 2 }} follower: true }}
   gravity {{ z: -9.81 }}
-  solver {{ substeps: 2 modified_newton: {} extrapolated_predictor: {} }}
+  solver {{ substeps: 2 modified_newton: {} extrapolated_predictor: {} corotate_nodes: {} }}
   sensors {{ name: "tip_z" kind: NODE_POSITION target: "p4" component: 2 }}
   sensors {{ name: "tip_y" kind: NODE_VELOCITY target: "p4" component: 1 }}
   sensors {{ name: "tip_pitch" kind: NODE_ROTATION target: "p4" component: 0 }}
@@ -49,7 +49,7 @@ participants {{ name: "blade" role: STRUCTURE model: "multibody" multibody {{
   sensors {{ name: "root_shear" kind: BEAM_FORCE target: "e0" component: 2 }}
 }} }}
 )",
-                     modified ? "true" : "false", predictor ? "true" : "false");
+                     modified ? "true" : "false", predictor ? "true" : "false", corotate_nodes ? "true" : "false");
 }
 
 struct SteppedServer {
@@ -89,11 +89,11 @@ std::filesystem::path scratchDirectory(const std::string& name) {
   return dir;
 }
 
-void continuesBitForBit(bool modified, bool predictor = false) {
-  const cases::LoadedCase loaded = load(checkpointCase(modified, predictor));
+void continuesBitForBit(bool modified, bool predictor = false, bool corotate_nodes = false) {
+  const cases::LoadedCase loaded = load(checkpointCase(modified, predictor, corotate_nodes));
   for (const auto& d : cases::validateCase(loaded, adapters::modelInfo))
     EXPECT_FALSE(contains(d.field, "multibody")) << d.format();
-  const auto dir = scratchDirectory(predictor ? "mbckpt-predictor" : modified ? "mbckpt-modified" : "mbckpt-full");
+  const auto dir = scratchDirectory(corotate_nodes ? "mbckpt-nodes" : predictor ? "mbckpt-predictor" : modified ? "mbckpt-modified" : "mbckpt-full");
   SteppedServer original(loaded);
   original.advance(0, 12);
   original.server->checkpoint(dir);
@@ -123,6 +123,8 @@ TEST(MultibodyCheckpoint, ContinuesBitForBitFullNewton) { continuesBitForBit(fal
 TEST(MultibodyCheckpoint, ContinuesBitForBitModifiedNewton) { continuesBitForBit(true); }
 // The extrapolated predictor's history is not saved: checkpoint and restore both restart it.
 TEST(MultibodyCheckpoint, ContinuesBitForBitExtrapolatedPredictor) { continuesBitForBit(true, true); }
+// The node-by-node co-rotation's factorization rotations go with the discarded factorization.
+TEST(MultibodyCheckpoint, ContinuesBitForBitCorotatedNodes) { continuesBitForBit(true, true, true); }
 
 std::string refusal(runtime::Server& server, const std::filesystem::path& dir) {
   try {

@@ -543,5 +543,12 @@ TEST(MultibodyValidation, EnergySchemesRefuseTheCorotatedMatrix) {
                    {"integrator ENERGY_DECAYING", "generalized-alpha only"});
 }
 
+TEST(MultibodyValidation, CorotatedNodesNeedModifiedNewton) {
+  const std::string text =
+      replaced(kSmall, "sensors { name: \"tip_z\"", "solver { corotate_nodes: true }\n    sensors { name: \"tip_z\"");
+  expectDiagnostic(text, "participants[0].multibody.solver.corotate_nodes", "corotate_nodes: true",
+                   {"expected modified_newton: true", "found modified_newton false"});
+}
+
 }  // namespace
 }  // namespace swashplate::testing
