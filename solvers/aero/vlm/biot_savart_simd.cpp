@@ -17,6 +17,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
@@ -213,34 +214,54 @@ struct NodePre {
   std::vector<std::int32_t> i1, i2;  // per segment, indices into the nodes
 };
 
-// Merges bit-identical endpoints; false when the segments do not share enough of them.
+// Merges equal endpoints (==, so -0 and +0 are one node); false when the segments do not share
+// enough of them. This is serial work in every call: a hash table with linear probing that gives
+// up as soon as the distinct endpoints reach 0.8 per segment, so segments that share nothing (a
+// bound vortex lattice, the kernel benchmark) cost a fraction of a millisecond. It was a sort of
+// all 2n endpoints, about 2 ms for 4,096 segments, which held the 2-thread scaling of such a call
+// at 1.6-1.7 (docs/PERFORMANCE.md, session 5). Node ids follow first appearance; runNodes sums
+// per segment, so the numbering does not change any result.
 bool buildNodes(const SegmentSoA& s, NodePre& np) {
   const std::size_t n = s.size();
   if (n < 64 || n > (std::size_t{1} << 29)) return false;
-  std::vector<std::uint32_t> order(2 * n);
-  for (std::uint32_t i = 0; i < 2 * n; ++i) order[i] = i;
-  const auto px = [&](std::uint32_t e) { return e < n ? s.x1[e] : s.x2[e - n]; };
-  const auto py = [&](std::uint32_t e) { return e < n ? s.y1[e] : s.y2[e - n]; };
-  const auto pz = [&](std::uint32_t e) { return e < n ? s.z1[e] : s.z2[e - n]; };
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    if (px(a) != px(b)) return px(a) < px(b);
-    if (py(a) != py(b)) return py(a) < py(b);
-    return pz(a) < pz(b);
-  });
-  np.i1.assign(n, 0);
-  np.i2.assign(n, 0);
-  std::int32_t id = -1;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const std::uint32_t e = order[k];
-    if (k == 0 || px(e) != px(order[k - 1]) || py(e) != py(order[k - 1]) || pz(e) != pz(order[k - 1])) {
-      ++id;
-      np.x.push_back(px(e));
-      np.y.push_back(py(e));
-      np.z.push_back(pz(e));
+  const std::size_t max_nodes = (8 * n - 1) / 10;  // worth it only below 0.8 nodes per segment
+  std::size_t capacity = 1;
+  while (capacity < 2 * max_nodes + 2) capacity <<= 1;
+  std::vector<std::uint32_t> table(capacity, 0);  // node id + 1, 0: empty
+  np.x.clear();
+  np.y.clear();
+  np.z.clear();
+  np.x.reserve(max_nodes);
+  np.y.reserve(max_nodes);
+  np.z.reserve(max_nodes);
+  np.i1.resize(n);
+  np.i2.resize(n);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v == 0.0 ? 0.0 : v); };
+  // The node of one endpoint, or -1 once there are too many.
+  const auto node = [&](double x, double y, double z) -> std::int32_t {
+    std::uint64_t h = bits(x) * 0x9E3779B97F4A7C15ull ^ bits(y) * 0xC2B2AE3D27D4EB4Full ^ bits(z) * 0x165667B19E3779F9ull;
+    h ^= h >> 29;
+    for (std::size_t slot = h & (capacity - 1);; slot = (slot + 1) & (capacity - 1)) {
+      const std::uint32_t v = table[slot];
+      if (v == 0) {
+        if (np.x.size() >= max_nodes) return -1;
+        np.x.push_back(x);
+        np.y.push_back(y);
+        np.z.push_back(z);
+        table[slot] = static_cast<std::uint32_t>(np.x.size());
+        return static_cast<std::int32_t>(np.x.size() - 1);
+      }
+      if (np.x[v - 1] == x && np.y[v - 1] == y && np.z[v - 1] == z) return static_cast<std::int32_t>(v - 1);
     }
-    (e < n ? np.i1[e] : np.i2[e - n]) = id;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t a = node(s.x1[k], s.y1[k], s.z1[k]);
+    const std::int32_t b = a < 0 ? -1 : node(s.x2[k], s.y2[k], s.z2[k]);
+    if (b < 0) return false;
+    np.i1[k] = a;
+    np.i2[k] = b;
   }
-  return np.x.size() * 10 < n * 8;  // worth it below 0.8 nodes per segment
+  return true;
 }
 
 // |p - node| of one node for the 4 lanes, aligned for a single aligned load.
