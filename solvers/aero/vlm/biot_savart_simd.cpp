@@ -227,7 +227,8 @@ bool buildNodes(const SegmentSoA& s, NodePre& np) {
   const std::size_t max_nodes = (8 * n - 1) / 10;  // worth it only below 0.8 nodes per segment
   std::size_t capacity = 1;
   while (capacity < 2 * max_nodes + 2) capacity <<= 1;
-  std::vector<std::uint32_t> table(capacity, 0);  // node id + 1, 0: empty
+  thread_local std::vector<std::uint32_t> table;  // node id + 1, 0: empty (kept: page faults cost)
+  table.assign(capacity, 0);
   np.x.clear();
   np.y.clear();
   np.z.clear();
@@ -400,11 +401,13 @@ void accumulateRangesAvx2(const PreparedSegments& pre, const std::uint32_t* rang
 void inducedVelocityAvx2(const SegmentSoA& s, const PointSoA& targets, CoreModel model, PointSoA& out,
                          int threads, bool shared_nodes) {
   const std::size_t ns = s.size();
-  SegmentPre pre;
+  // Kept per calling thread between calls: a wake's arrays are fresh pages on every call otherwise,
+  // and a page fault is expensive on a virtual machine (the solver calls this every step).
+  thread_local SegmentPre pre;
   prepareSegmentsAvx2(s, model, pre);
   out.resize(targets.size());
   if (targets.size() == 0) return;
-  NodePre np;
+  thread_local NodePre np;
   // The node sort costs about as much as 50 targets save, so few targets (a collocation solve, a
   // probe) take the independent-segment path; it was a quarter of a prescribed-wake run's time.
   constexpr std::size_t kMinTargetsForSharedNodes = 256;
