@@ -290,7 +290,7 @@ if FREE_SHAFT:
     w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} }}")
 else:
     w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} steady_equilibrium: true }}")
-w('    solver { rho_inf: 0.6 modified_newton: true corotation_node: "hub" }')
+w('    solver { rho_inf: 0.6 modified_newton: true corotation_node: "hub" corotate_nodes: true }')
 strip = (RADIUS * (1 - ROOT_CUTOUT)) / STATIONS
 for k in range(BLADES):
     psi = 2 * math.pi * k / BLADES

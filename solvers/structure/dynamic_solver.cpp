@@ -61,7 +61,10 @@ DynamicSolver::DynamicSolver(StructuralModel& model, DynamicSolverOptions option
   a_ = model_.accelerations();
   du_.assign(static_cast<std::size_t>(nodes), Vec6::Zero());
   rotationMaps_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
-  if (options_.corotateNodes) factoredNodeRotations_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
+  if (options_.corotateNodes) {
+    factoredNodeRotations_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
+    positionMultipliers_ = model_.positionMultipliers();
+  }
   setCoefficients(options_.timeStep);
   if (model_.multiplierCount() > 0) {
     // Scale constraints like the iteration matrix they sit in (Bottasso, Bauchau & Cardona):
@@ -178,7 +181,8 @@ bool DynamicSolver::refreshMatrix(double h, std::string& failure) {
   }
   if (options_.corotateNodes) {
     const auto& q = model_.state();  // factoredNodeRotations_ sized in the constructor
-    for (const int n : freeNodes_) factoredNodeRotations_[static_cast<std::size_t>(n)] = q[static_cast<std::size_t>(n)].rotation;
+    // Every node, not only the free ones: a joint's node B may be prescribed (solveNodeCorotated).
+    for (std::size_t n = 0; n < q.size(); ++n) factoredNodeRotations_[n] = q[n].rotation;
   }
   return true;
 }
@@ -206,23 +210,31 @@ void DynamicSolver::solveCorotated() {
 }
 
 void DynamicSolver::solveNodeCorotated() {
-  // delta = Qd S^-1 Qd^T r, Q_n = R_n R_n,factored^T per free node (see corotateNodes).
+  // delta = Qd S^-1 Qd^T r, Q_n = R_n R_n,factored^T per free node (see corotateNodes). A joint's
+  // position equations have inertial components, so their rows and multipliers turn too, with
+  // the joint's node B (a joint on the ground: its rows then stay consistent with the node's
+  // turned blocks); the rotation equations are in A's frame and stay.
   const auto& q = model_.state();
-  for (const int n : freeNodes_) {
-    const auto i = static_cast<std::size_t>(n);
-    const Mat3 qt = factoredNodeRotations_[i] * q[i].rotation.transpose();  // Q_n^T
-    const int d = model_.dof(n, 0);
-    delta_.segment<3>(d) = qt * delta_.segment<3>(d);
-    delta_.segment<3>(d + 3) = qt * delta_.segment<3>(d + 3);
-  }
+  const auto turn = [&](bool back) {
+    for (const int n : freeNodes_) {
+      const auto i = static_cast<std::size_t>(n);
+      const Mat3 qn = back ? Mat3(q[i].rotation * factoredNodeRotations_[i].transpose())
+                           : Mat3(factoredNodeRotations_[i] * q[i].rotation.transpose());
+      const int d = model_.dof(n, 0);
+      delta_.segment<3>(d) = qn * delta_.segment<3>(d);
+      delta_.segment<3>(d + 3) = qn * delta_.segment<3>(d + 3);
+    }
+    const Eigen::Index first = delta_.size() - model_.multiplierCount();
+    for (const auto& [m, node] : positionMultipliers_) {
+      const auto i = static_cast<std::size_t>(node);
+      const Mat3 qn = back ? Mat3(q[i].rotation * factoredNodeRotations_[i].transpose())
+                           : Mat3(factoredNodeRotations_[i] * q[i].rotation.transpose());
+      delta_.segment<3>(first + m) = qn * delta_.segment<3>(first + m);
+    }
+  };
+  turn(false);
   solver_.solve(delta_);
-  for (const int n : freeNodes_) {
-    const auto i = static_cast<std::size_t>(n);
-    const Mat3 qn = q[i].rotation * factoredNodeRotations_[i].transpose();
-    const int d = model_.dof(n, 0);
-    delta_.segment<3>(d) = qn * delta_.segment<3>(d);
-    delta_.segment<3>(d + 3) = qn * delta_.segment<3>(d + 3);
-  }
+  turn(true);
 }
 
 double DynamicSolver::applyCorrection(double sign) {

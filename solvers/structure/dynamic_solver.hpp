@@ -113,7 +113,9 @@ struct DynamicSolverOptions {
   // block-diagonal of the Q_n (the kept matrix's blocks become Q_i S_ij Q_j^T). Exact for every
   // element turning rigidly, so the matrix follows the blades' flapping, lagging and torsion as
   // well as the hub's spin. Overrides corotationNode for the node blocks (corotationNode still sets
-  // the extrapolated predictor's frame). Multiplier components are not rotated. Generalized-alpha
+  // the extrapolated predictor's frame). The built-in joints' position multipliers (inertial
+  // components) turn with the joint's node B; the rotation equations' (node A's frame) and the
+  // library joints' do not. Generalized-alpha
   // only (the energy schemes are not tested with it).
   bool corotateNodes = false;
   SparseSolverOptions linearSolver{};
@@ -243,6 +245,7 @@ class DynamicSolver {
   double factoredStep_ = -1.0;  // step size of the factorized matrix (<0: none)
   Mat3 factoredRotation_ = Mat3::Identity();  // corotationNode's rotation when factorized
   std::vector<Mat3> factoredNodeRotations_;  // corotateNodes: every node's rotation when factorized
+  std::vector<std::pair<int, int>> positionMultipliers_;  // corotateNodes: (multiplier, node B) per joint
   void solveCorotated();
   void solveNodeCorotated();
   double roundOffFloor_ = 0.0;

@@ -150,6 +150,13 @@ void StructuralModel::updateJointAngles() {
   }
 }
 
+std::vector<std::pair<int, int>> StructuralModel::positionMultipliers() const {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& j : joints_)
+    if (!joints::isLibraryType(j.spec.type)) out.emplace_back(j.firstMultiplier, j.spec.nodeB);
+  return out;
+}
+
 void StructuralModel::jointTerms(const JointData& j, bool tangent, Vec18& r, Mat18& k) const {
   r.setZero();
   if (tangent) k.setZero();

@@ -532,12 +532,12 @@ void buildHingedRotor(HingedRotor& r, double omega, double e) {
   }
 }
 
-// Node-by-node co-rotation with joints (the multiplier rows and columns are not turned): on the
-// hinged rotor, modified Newton with corotateNodes follows full Newton's flap to the tolerances and
-// keeps the constraints. It does not converge fast here (when written, over 3 revolutions: full
-// Newton 864 iterations; modified Newton 3631 iterations and 143 matrices plain, 4603 and 93
-// co-rotated with the hub, 4604 and 93 node by node): with multipliers the kept matrix goes stale
-// whichever way it is turned, so no speed is asserted.
+// Node-by-node co-rotation with joints: on the hinged rotor, modified Newton with corotateNodes
+// follows full Newton's flap to the tolerances and keeps the constraints. The joints' position
+// multipliers (inertial components) turn with their node B: with them left unturned the kept
+// matrix went stale (over 3 revolutions: full Newton 864 iterations; node by node 4604 iterations
+// and 93 matrices unturned, 1896 and 1 turned). Iteration counts are deterministic, so the test
+// bounds them: fewer than 2.5 times full Newton's with at most a few matrices.
 TEST(DynamicSolver, NodeCorotationWithJointsMatchesFullNewton) {
   const double omega = 2.0 * kPi;
   std::vector<double> flap[2];
@@ -576,6 +576,8 @@ TEST(DynamicSolver, NodeCorotationWithJointsMatchesFullNewton) {
   EXPECT_GT(amplitude, 1e-3);  // the blade does flap
   EXPECT_LT(worst, 1e-8);
   EXPECT_LT(drift, 1e-10);
+  EXPECT_LT(iterations[1], 5 * iterations[0] / 2) << "the kept matrix goes stale with the joints";
+  EXPECT_LE(matrices[1], 5);
 }
 
 // Flap of a uniform rigid blade: nu^2 = 1 + 3 e / (2 (1 - e)) per rev^2.
