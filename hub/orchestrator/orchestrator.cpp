@@ -999,13 +999,20 @@ class Orchestrator {
       finishing_ = true;
       if (monitor_) monitor_->finishing();
       // A run refused early (duplicate name, schema) may not have matched every announced server
-      // yet; FINISH is volatile, so give discovery a moment, or those servers never hear of it.
+      // yet. A server ends a run on FINISH only once it serves it, from the RunConfig, and FINISH
+      // is volatile: so give discovery a moment for both writers, and let the configuration
+      // reach them (acknowledged) before FINISH, or those servers never hear of the run's end.
       std::vector<dds_guid_t> announced;
       for (const auto& [name, peer] : peers_by_name_)
         if (peer.alive && peer.participant && runs(name)) announced.push_back(*peer.participant);
       if (duplicate_participant_) announced.push_back(*duplicate_participant_);
-      waiter_.waitUntil([&] { return transport::coversAll(command_writer_.matchedParticipants(), announced); },
-                        Clock::now() + 5s, 5ms);
+      waiter_.waitUntil(
+          [&] {
+            return transport::coversAll(command_writer_.matchedParticipants(), announced) &&
+                   transport::coversAll(config_writer_.matchedParticipants(), announced);
+          },
+          Clock::now() + 5s, 5ms);
+      (void)dds_wait_for_acks(config_writer_.handle(), DDS_SECS(1));
       send(Action::Finish, std::max(current_step_, 0));
       (void)dds_wait_for_acks(command_writer_.handle(), DDS_SECS(1));
       writeManifest("failed");
