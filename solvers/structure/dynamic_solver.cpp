@@ -61,8 +61,9 @@ DynamicSolver::DynamicSolver(StructuralModel& model, DynamicSolverOptions option
   a_ = model_.accelerations();
   du_.assign(static_cast<std::size_t>(nodes), Vec6::Zero());
   rotationMaps_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
-  if (options_.corotateNodes) {
-    factoredNodeRotations_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
+  if (options_.corotateNodes) factoredNodeRotations_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
+  if (options_.corotateNodes || options_.corotationNode >= 0) {
+    corotations_.assign(static_cast<std::size_t>(nodes), Mat3::Identity());
     positionMultipliers_ = model_.positionMultipliers();
   }
   setCoefficients(options_.timeStep);
@@ -188,49 +189,45 @@ bool DynamicSolver::refreshMatrix(double h, std::string& failure) {
 }
 
 void DynamicSolver::solveCorotated() {
-  // delta = Q S^-1 Q^T r on every node's translation and rotation block (see corotationNode).
+  // delta = Q S^-1 Q^T r, the same Q for every node (see corotationNode).
   const Mat3 q = model_.state()[static_cast<std::size_t>(options_.corotationNode)].rotation *
                  factoredRotation_.transpose();
-  const bool turned = (q - Mat3::Identity()).lpNorm<Eigen::Infinity>() > 0.0;
-  if (turned) {
-    for (const int n : freeNodes_) {
-      const int d = model_.dof(n, 0);
-      delta_.segment<3>(d) = q.transpose() * delta_.segment<3>(d);
-      delta_.segment<3>(d + 3) = q.transpose() * delta_.segment<3>(d + 3);
-    }
+  if ((q - Mat3::Identity()).lpNorm<Eigen::Infinity>() == 0.0) {
+    solver_.solve(delta_);
+    return;
   }
-  solver_.solve(delta_);
-  if (turned) {
-    for (const int n : freeNodes_) {
-      const int d = model_.dof(n, 0);
-      delta_.segment<3>(d) = q * delta_.segment<3>(d);
-      delta_.segment<3>(d + 3) = q * delta_.segment<3>(d + 3);
-    }
-  }
+  std::fill(corotations_.begin(), corotations_.end(), q);
+  // The joints' multipliers stay here: turned with the hub, the shipped BO105 case converged in
+  // 3.2 instead of 9.5 iterations but to a tip flap 2.5e-6 off the node-by-node and unturned
+  // answers (which agree to 3e-8), not yet understood.
+  solveTurned(false);
 }
 
 void DynamicSolver::solveNodeCorotated() {
-  // delta = Qd S^-1 Qd^T r, Q_n = R_n R_n,factored^T per free node (see corotateNodes). A joint's
-  // position equations have inertial components, so their rows and multipliers turn too, with
-  // the joint's node B (a joint on the ground: its rows then stay consistent with the node's
-  // turned blocks); the rotation equations are in A's frame and stay.
+  // Q_n = R_n R_n,factored^T per node (see corotateNodes).
   const auto& q = model_.state();
+  for (std::size_t i = 0; i < q.size(); ++i) corotations_[i] = q[i].rotation * factoredNodeRotations_[i].transpose();
+  solveTurned(true);
+}
+
+void DynamicSolver::solveTurned(bool multipliers) {
+  // delta = Qd S^-1 Qd^T r with the node turns in corotations_. With `multipliers`: a joint's
+  // position equations have inertial components, so their rows and multipliers turn too, with the
+  // joint's node B (a joint on the ground: its rows then stay consistent with the node's turned
+  // blocks); the rotation equations are in A's frame and stay.
+  const Eigen::Index first = delta_.size() - model_.multiplierCount();
   const auto turn = [&](bool back) {
+    const auto apply = [&](const Mat3& qn, Eigen::Index at) {
+      delta_.segment<3>(at) = back ? Vec3(qn * delta_.segment<3>(at)) : Vec3(qn.transpose() * delta_.segment<3>(at));
+    };
     for (const int n : freeNodes_) {
-      const auto i = static_cast<std::size_t>(n);
-      const Mat3 qn = back ? Mat3(q[i].rotation * factoredNodeRotations_[i].transpose())
-                           : Mat3(factoredNodeRotations_[i] * q[i].rotation.transpose());
+      const Mat3& qn = corotations_[static_cast<std::size_t>(n)];
       const int d = model_.dof(n, 0);
-      delta_.segment<3>(d) = qn * delta_.segment<3>(d);
-      delta_.segment<3>(d + 3) = qn * delta_.segment<3>(d + 3);
+      apply(qn, d);
+      apply(qn, d + 3);
     }
-    const Eigen::Index first = delta_.size() - model_.multiplierCount();
-    for (const auto& [m, node] : positionMultipliers_) {
-      const auto i = static_cast<std::size_t>(node);
-      const Mat3 qn = back ? Mat3(q[i].rotation * factoredNodeRotations_[i].transpose())
-                           : Mat3(factoredNodeRotations_[i] * q[i].rotation.transpose());
-      delta_.segment<3>(first + m) = qn * delta_.segment<3>(first + m);
-    }
+    if (multipliers)
+      for (const auto& [m, node] : positionMultipliers_) apply(corotations_[static_cast<std::size_t>(node)], first + m);
   };
   turn(false);
   solver_.solve(delta_);

@@ -106,7 +106,8 @@ struct DynamicSolverOptions {
   // rotation) whose rotation Q since the last factorization rotates the reused matrix,
   // S_now ~ Q S_old Q^T per node block, i.e. delta = Q S_old^-1 Q^T r. All forces and motions are
   // spatial, so a rigidly turning system's iteration matrix turns the same way and the stale
-  // matrix stays good over many steps. Multiplier components are not rotated. -1: off.
+  // matrix stays good over many steps. Multiplier components are not rotated (see
+  // solveCorotated). -1: off.
   int corotationNode = -1;
   // Modified Newton, finer: each free node's blocks turned with that node's OWN rotation since the
   // last factorization, Q_n = R_n R_n,factored^T, i.e. delta = Qd S_old^-1 Qd^T r with Qd the
@@ -245,8 +246,11 @@ class DynamicSolver {
   double factoredStep_ = -1.0;  // step size of the factorized matrix (<0: none)
   Mat3 factoredRotation_ = Mat3::Identity();  // corotationNode's rotation when factorized
   std::vector<Mat3> factoredNodeRotations_;  // corotateNodes: every node's rotation when factorized
+  std::vector<Mat3> corotations_;  // co-rotated modified Newton: each node's turn Q_n of this solve
   std::vector<std::pair<int, int>> positionMultipliers_;  // corotateNodes: (multiplier, node B) per joint
   void solveCorotated();
+  // delta = Qd S^-1 Qd^T r with the turns in corotations_ (and the joints' position multipliers).
+  void solveTurned(bool multipliers);
   void solveNodeCorotated();
   double roundOffFloor_ = 0.0;
   // DynamicPredictor::Extrapolated: step-start accelerations of the last steps in the frame of
