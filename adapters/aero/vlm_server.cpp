@@ -9,6 +9,7 @@
 #include "solvers/aero/strip/rotor.hpp"
 #include "solvers/state/state_blob.hpp"
 #include "solvers/aero/vlm/hover_relaxation.hpp"
+#include "solvers/aero/vlm/rotor_wake_defaults.hpp"
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 #include "solvers/aero/vlm/uvlm_solver.hpp"
 #include "solvers/aero/vlm/vtk_output.hpp"
@@ -23,6 +24,7 @@
 #include <filesystem>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -181,7 +183,16 @@ class VlmServer final : public runtime::Server {
       fail("vlm_aero.max_wake_rows must be 0 (no limit) or >= 2: a wake ring needs two node rows, found 1");
     if (!cfg.tree() && (cfg.tree_theta() != 0.0 || cfg.tree_check_samples() != 0))
       fail("vlm_aero.tree_theta and tree_check_samples apply to the tree code only: set vlm_aero.tree: true");
-    const bool wake_length = cfg.max_wake_rows() > 0 || cfg.max_wake_age() > 0;
+    if (!(cfg.default_wake_diameters() >= 0.0 && cfg.default_wake_diameters() <= 1e3))
+      fail(fmt::format("vlm_aero.default_wake_diameters must be in [0, 1e3] rotor diameters (0: 4), found {}",
+                       cfg.default_wake_diameters()));
+    // No wake length in the case: it follows the rotor (rotor_wake_defaults.hpp).
+    const bool default_wake =
+        cfg.max_wake_rows() == 0 && cfg.max_wake_age() == 0.0 && cfg.far_wake_revolutions() == 0.0;
+    if (!default_wake && cfg.default_wake_diameters() != 0.0)
+      fail("vlm_aero.default_wake_diameters applies to the default wake only: leave max_wake_rows, max_wake_age and "
+           "far_wake_revolutions at 0");
+    const bool wake_length = cfg.max_wake_rows() > 0 || cfg.max_wake_age() > 0 || default_wake;
     if (!(cfg.far_wake_revolutions() >= 0.0 && cfg.far_wake_revolutions() <= 1e4))
       fail(fmt::format("vlm_aero.far_wake_revolutions must be in [0, 1e4] (0: no far wake), found {}",
                        cfg.far_wake_revolutions()));
@@ -193,7 +204,7 @@ class VlmServer final : public runtime::Server {
     if (cfg.relaxed_start()) {
       if (cfg.wake() == casefile::VLM_PRESCRIBED_WAKE || cfg.prescribed_start())
         fail("vlm_aero.relaxed_start applies to VLM_FREE_WAKE without prescribed_start");
-      if (cfg.max_wake_rows() < 2)
+      if (cfg.max_wake_rows() < 2 && !default_wake)
         fail(fmt::format("vlm_aero.relaxed_start needs vlm_aero.max_wake_rows >= 2 (the relaxed wake's rows), found {}",
                          cfg.max_wake_rows()));
       if (!(c.time().dt() > 0.0))
@@ -243,13 +254,42 @@ class VlmServer final : public runtime::Server {
     } catch (const std::invalid_argument& e) {
       fail(e.what());
     }
+    if (default_wake) {
+      if (!(c.time().dt() > 0.0))
+        fail(fmt::format("vlm_aero: the default wake length (no max_wake_rows, max_wake_age or far_wake_revolutions "
+                         "set) needs time.dt > 0 s, found {}",
+                         c.time().dt()));
+      vlm::RotorWakeInput in;
+      in.radius = cfg.radius();
+      in.rotation_rate = disk_.omega;
+      in.dt = c.time().dt();
+      in.axis = disk_.axis;
+      in.free_stream = free_stream_;
+      if (cfg.default_wake_diameters() > 0.0) in.diameters = cfg.default_wake_diameters();
+      const vlm::RotorWakeLength d = vlm::defaultRotorWake(in);
+      if (d.axial) {
+        options.max_wake_rows = d.max_wake_rows;
+        options.far_wake.revolutions = d.far_wake_revolutions;
+        options.far_wake.min_depth = d.far_wake_min_depth;
+        options.far_wake.max_revolutions = d.far_wake_max_revolutions;
+        options.far_wake.downstream_only = true;
+      } else {
+        if (cfg.relaxed_start())
+          fail(fmt::format("vlm_aero.relaxed_start applies to hover and axial flight, and the default wake found "
+                           "edgewise flight (mu {:.3g}): set vlm_aero.max_wake_rows",
+                           d.advance_ratio));
+        options.max_wake_age = d.max_wake_age;
+      }
+      default_wake_ = d;
+      spdlog::info("{}: {}", name_, d.description);
+    }
     if (cfg.relaxed_start()) {
       relaxation_ = std::make_unique<vlm::HoverRelaxationOptions>();
       relaxation_->axis = disk_.axis;
       relaxation_->centre = disk_.center;
       relaxation_->rotation_rate = disk_.omega;
       relaxation_->step_azimuth = disk_.omega * c.time().dt();
-      relaxation_->rows = static_cast<int>(cfg.max_wake_rows()) + 1;
+      relaxation_->rows = options.max_wake_rows + 1;
       relaxation_->relaxation = 0.2;
       relaxation_->tolerance = 2e-3;
       relaxation_->max_iterations =
@@ -260,12 +300,12 @@ class VlmServer final : public runtime::Server {
         fail(fmt::format("vlm_aero.relaxed_start: rotor_speed * time.dt = {} rad between wake rows, expected in (0, 1)",
                          relaxation_->step_azimuth));
     }
-    if (cfg.far_wake_revolutions() > 0.0) {
+    if (cfg.far_wake_revolutions() > 0.0 || (default_wake_ && default_wake_->axial)) {
       options.far_wake.enabled = true;
       options.far_wake.axis = disk_.axis;
       options.far_wake.centre = disk_.center;
       options.far_wake.rotation_rate = disk_.omega;
-      options.far_wake.revolutions = cfg.far_wake_revolutions();
+      if (!default_wake_) options.far_wake.revolutions = cfg.far_wake_revolutions();
     }
 
     if (p.surfaces_size() < 1) fail("model vlm needs at least one surface");
@@ -443,6 +483,23 @@ class VlmServer final : public runtime::Server {
     }
   }
 
+  // Once, when the default wake's far wake first attaches: how long it came out, and a warning when
+  // its turn cap kept it short of the default length (a rotor at almost no thrust hardly drifts).
+  void reportDefaultFarWake(int32_t level) {
+    const vlm::UvlmSolver::FarWakeExtent e = solver_->farWakeExtent(0);
+    if (e.revolutions == 0.0) return;  // not attached yet
+    far_wake_reported_ = true;
+    if (e.depth + 1e-9 * default_wake_->far_wake_min_depth < default_wake_->far_wake_min_depth)
+      spdlog::warn("{}: the default far wake attached at level {} reaches only {:.4g} m below the disk with its "
+                   "{:.0f} turns, short of {:.4g} m (the wake drifts {:.3g} m/s): set vlm_aero.max_wake_rows and "
+                   "far_wake_revolutions",
+                   name_, level, e.depth, e.revolutions, default_wake_->far_wake_min_depth, solver_->farWakeDrift());
+    else
+      spdlog::info("{}: the default far wake attached at level {}: {:.1f} turns, its end {:.4g} m below the disk "
+                   "(drift {:.3g} m/s)",
+                   name_, level, e.revolutions, e.depth, solver_->farWakeDrift());
+  }
+
   void evaluate(const runtime::StepInputs& in, double dt, runtime::StepOutputs& out) {
     decode(in);
     std::vector<std::vector<vlm::StationKinematics>> kinematics;
@@ -463,6 +520,7 @@ class VlmServer final : public runtime::Server {
                        name_, r.iterations, r.change.back(), relaxation_->tolerance);
       }
       stepped_ = true;
+      if (default_wake_ && default_wake_->axial && !far_wake_reported_) reportDefaultFarWake(in.level);
       if (tree_ && tree_->options().check_samples > 0) {
         const vlm::TreeErrorCheck& e = tree_->lastCheck();
         spdlog::info("{}: tree code at level {}: max error {:.3g} of the largest induced speed {:.4g} m/s ({} samples, "
@@ -514,6 +572,8 @@ class VlmServer final : public runtime::Server {
   std::unique_ptr<vlm::TreeEvaluator> tree_;  // declared before solver_: it must outlive the solver
   std::unique_ptr<vlm::UvlmSolver> solver_;
   std::unique_ptr<vlm::HoverRelaxationOptions> relaxation_;  // relaxed_start only
+  std::optional<vlm::RotorWakeLength> default_wake_;  // the case set no wake length
+  bool far_wake_reported_ = false;
   std::vector<std::size_t> samples_;
   bool stepped_ = false;
   uint32_t vtk_interval_ = 0;  // time levels between VTK files; 0: none

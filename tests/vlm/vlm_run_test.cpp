@@ -215,7 +215,7 @@ TEST(VlmBadInput, TreeOptionsOutOfRangeFailNamingTheField) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "set vlm_aero.tree: true")) << r.output;
   // The far wake continues a wake of set length (DDS domain 126).
-  const auto far = hoverCaseWith(dir, "far.case", {{vtk, "far_wake_revolutions: 20"}});
+  const auto far = hoverCaseWith(dir, "far.case", {{"max_wake_rows: 241", "far_wake_revolutions: 20"}});
   r = runSwashplate({"run", far.string(), "--output", (dir / "out3").string(), "--domain", "126", "-q"});
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "vlm_aero.far_wake_revolutions and prescribed_start continue a wake of set length"))

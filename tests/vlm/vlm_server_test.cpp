@@ -11,6 +11,8 @@
 #include "tests/support/server_lockstep.hpp"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +22,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -190,11 +193,66 @@ TEST(VlmServerRelaxed, RelaxedStartOptionsAreChecked) {
   c = relaxedCase();
   c.mutable_participants(1)->mutable_vlm_aero()->set_max_wake_rows(0);
   c.mutable_participants(1)->mutable_vlm_aero()->set_far_wake_revolutions(0.0);
+  c.mutable_participants(1)->mutable_vlm_aero()->set_max_wake_age(1.0);  // a wake length, so no default wake
   EXPECT_TRUE(contains(error(c), "vlm_aero.relaxed_start needs vlm_aero.max_wake_rows >= 2")) << error(c);
+  // With no wake length at all the default applies, which in edgewise flight has no rows to relax.
+  c.mutable_participants(1)->mutable_vlm_aero()->set_max_wake_age(0.0);
+  c.mutable_flight()->mutable_free_stream()->set_x(30.0);
+  EXPECT_TRUE(contains(error(c), "relaxed_start applies to hover and axial flight, and the default wake found edgewise "
+                                 "flight (mu 0.2)"))
+      << error(c);
   c = relaxedCase();
   c.mutable_participants(1)->mutable_vlm_aero()->set_relaxed_start(false);
   c.mutable_participants(1)->mutable_vlm_aero()->set_relaxed_start_iterations(10);
   EXPECT_TRUE(contains(error(c), "relaxed_start_iterations applies to relaxed_start only")) << error(c);
+}
+
+// A hover case that sets no wake length gets the rotor default (rotor_wake_defaults.hpp): two
+// revolutions of near wake, then a helical far wake whose end lies 4 diameters below the disk. The
+// server says both in its log; the test reads them there (the far wake is not in any output).
+casefile::Case defaultWakeCase() {
+  auto loaded = cases::loadCase(sourceRoot() / "cases" / "vlm_hover.case");  // prescribed wake, 22.5 deg steps
+  cases::inlineReferencedFiles(loaded);
+  cases::applyDefaults(loaded.value);
+  casefile::VlmAero& cfg = *loaded.value.mutable_participants(1)->mutable_vlm_aero();
+  cfg.set_vtk_interval(0);
+  cfg.set_max_wake_rows(0);
+  cases::requireValid(loaded, adapters::modelInfo);
+  return loaded.value;
+}
+
+TEST(VlmServerDefaultWake, HoverWithoutAWakeLengthGetsAFarWakeToFourDiameters) {
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  spdlog::default_logger()->sinks().push_back(sink);
+  {
+    Lockstep run(defaultWakeCase());
+    for (int n = 0; n < 36; ++n) run.step(n);  // 33 node rows (2 x 16 + 1): truncated from step 32 on
+  }
+  spdlog::default_logger()->sinks().pop_back();
+  std::string log;
+  for (const std::string& line : sink->last_formatted()) log += line;
+  EXPECT_TRUE(contains(log, "default wake (hover/axial flight, mu 0): 2 revolutions of near wake (33 node rows), then "
+                            "a helical far wake to 40 m (4 diameters) below the disk"))
+      << log;
+  const auto at = log.find("its end ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double depth = std::stod(log.substr(at + 8));
+  // TOLERANCE: whole far-wake segments, each 1/12 turn of the 6.2832 m/s descent (0.110 m) deep.
+  const double segment = 6.2832 * 2.0 * std::numbers::pi / 30.0 / 12.0;
+  std::printf("default wake: far-wake end %.4f m below the disk (4 diameters: 40 m)\n", depth);
+  EXPECT_GE(depth, 40.0 - 1e-3);
+  EXPECT_LT(depth, 40.0 + segment + 1e-3);
+
+  // default_wake_diameters belongs to the default only.
+  casefile::Case c = defaultWakeCase();
+  c.mutable_participants(1)->mutable_vlm_aero()->set_max_wake_rows(40);
+  c.mutable_participants(1)->mutable_vlm_aero()->set_default_wake_diameters(6.0);
+  try {
+    Lockstep bad(c);
+    ADD_FAILURE() << "default_wake_diameters with max_wake_rows was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_TRUE(contains(e.what(), "vlm_aero.default_wake_diameters applies to the default wake only")) << e.what();
+  }
 }
 
 }  // namespace

@@ -7,6 +7,7 @@ add_library(swashplate_vlm STATIC
   biot_savart.cpp
   biot_savart_simd.cpp
   hover_relaxation.cpp
+  rotor_wake_defaults.cpp
   surface.cpp
   tree_evaluator.cpp
   uvlm_solver.cpp

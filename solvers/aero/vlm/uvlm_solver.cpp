@@ -60,6 +60,11 @@ UvlmSolver::UvlmSolver(std::vector<SurfaceDefinition> surfaces, SolverOptions op
       throw std::invalid_argument("vlm: far_wake.revolutions must be in (0, 1e4], found " +
                                   std::to_string(f.revolutions));
     }
+    if (!(f.min_depth >= 0.0 && std::isfinite(f.min_depth)) || !(f.max_revolutions >= f.revolutions)) {
+      throw std::invalid_argument("vlm: far_wake.min_depth must be finite and >= 0 m and max_revolutions >= "
+                                  "revolutions, found " + std::to_string(f.min_depth) + " m and " +
+                                  std::to_string(f.max_revolutions));
+    }
     if (f.segments_per_revolution < 1) {
       throw std::invalid_argument("vlm: far_wake.segments_per_revolution must be >= 1, found " +
                                   std::to_string(f.segments_per_revolution));
@@ -211,6 +216,7 @@ double UvlmSolver::farWakeDrift(const std::vector<WakeState>& wakes) const {
   drift /= count;
   // Attached only while it carries the wake away from the rotor: the tip filaments' oldest
   // nodes lie on the side they drift to.
+  if (f.downstream_only && !(drift < 0.0)) return kNaN;
   return drift * height > 0.0 ? drift : kNaN;
 }
 
@@ -227,7 +233,7 @@ void UvlmSolver::appendFarWake(SegmentSoA& s, const WakeState& w, std::size_t su
   const int ns = static_cast<int>(surfaces_[surface].stations.size());
   const Eigen::Vector3d axis = f.axis.normalized();
   const int per_rev = f.segments_per_revolution;
-  const int n = std::max(1, static_cast<int>(std::ceil(f.revolutions * per_rev)));
+  const int n = farWakeSegments(w, surface, drift);
   const double step_age = 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / per_rev;
   const int last = w.rows - 1;
   const double age0 = w.age[static_cast<std::size_t>(last)];
@@ -257,6 +263,38 @@ void UvlmSolver::appendFarWake(SegmentSoA& s, const WakeState& w, std::size_t su
     const double c0 = w.core0[static_cast<std::size_t>(j)];
     push(s, node(n, j), node(n, j + 1), -gamma(j), c0 * c0 + growth * (age0 + n * step_age));
   }
+}
+
+int UvlmSolver::farWakeSegments(const WakeState& w, std::size_t surface, double drift) const {
+  const HelicalFarWake& f = options_.far_wake;
+  const int per_rev = f.segments_per_revolution;
+  int n = std::max(1, static_cast<int>(std::ceil(f.revolutions * per_rev)));
+  if (f.min_depth > 0.0) {
+    // The far end sits at the oldest tip node's height plus drift times the far wake's age span.
+    const int ns = static_cast<int>(surfaces_[surface].stations.size());
+    const Eigen::Vector3d axis = f.axis.normalized();
+    const double h0 = axis.dot(vec(w.nodes, static_cast<std::size_t>((w.rows - 1) * (ns + 1) + ns)) - f.centre);
+    const double step_age = 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / per_rev;
+    const double per_segment = std::abs(drift) * step_age;  // m along the axis
+    const double missing = f.min_depth - std::abs(h0);
+    const int cap = static_cast<int>(std::ceil(f.max_revolutions * per_rev));
+    if (missing > 0.0 && per_segment > 0.0) n = std::max(n, std::min(cap, static_cast<int>(std::ceil(missing / per_segment))));
+  }
+  return n;
+}
+
+UvlmSolver::FarWakeExtent UvlmSolver::farWakeExtent(std::size_t surface) const {
+  const WakeState& w = state_.wakes.at(surface);
+  const double drift = farWakeDrift(state_.wakes);
+  if (!farWakeAttached(w, drift)) return {};
+  const HelicalFarWake& f = options_.far_wake;
+  const int ns = static_cast<int>(surfaces_[surface].stations.size());
+  const Eigen::Vector3d axis = f.axis.normalized();
+  const double h0 = axis.dot(vec(w.nodes, static_cast<std::size_t>((w.rows - 1) * (ns + 1) + ns)) - f.centre);
+  const int n = farWakeSegments(w, surface, drift);
+  const double step_age = 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / f.segments_per_revolution;
+  // Downstream is where the wake drifts (drift and h0 share their sign when attached).
+  return {static_cast<double>(n) / f.segments_per_revolution, std::abs(h0 + drift * n * step_age)};
 }
 
 void UvlmSolver::appendWakeNodes(PointSoA& targets) const {

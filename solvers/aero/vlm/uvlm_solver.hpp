@@ -42,6 +42,17 @@ struct HelicalFarWake {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // m, a point on the axis (hub centre)
   double rotation_rate = 0.0;                        // rad/s, blade rotation about +axis, != 0
   double revolutions = 20.0;                         // -, far-wake length in rotor revolutions
+  // m, the far wake's end lies at least this far from `centre` along the axis: it gets more turns
+  // than `revolutions` when the measured drift needs them (a wake of a set length whatever the
+  // thrust), but never more than max_revolutions (a rotor at almost no thrust hardly drifts).
+  // 0: exactly `revolutions`. See farWakeExtent().
+  double min_depth = 0.0;
+  double max_revolutions = 200.0;                    // -, cap of the turns min_depth may add
+  // Attach only while the wake drifts along -axis (downstream of a rotor lifting along +axis). A
+  // free wake started impulsively can carry its oldest rows upward for a while (they roll up with
+  // the starting vortex); false: attached whichever way the wake drifts away from the disk (e.g. a
+  // windmilling rotor's wake above it).
+  bool downstream_only = false;
   int segments_per_revolution = 12;                  // -, per filament
   bool quasi_steady = true;  // circulation of the newest ring row; false: the oldest free ring row
 };
@@ -147,6 +158,13 @@ class UvlmSolver {
   // far wake for the current wake; NaN while no far wake is attached (not enabled, the free wake
   // not yet at full length, or the tip filaments not moving downstream).
   double farWakeDrift() const { return farWakeDrift(state_.wakes); }
+  // The helical far wake attached to a surface's wake now: its turns and the axial distance of its
+  // far end from far_wake.centre (m, positive downstream); zeros while none is attached.
+  struct FarWakeExtent {
+    double revolutions = 0.0;  // -
+    double depth = 0.0;        // m
+  };
+  FarWakeExtent farWakeExtent(std::size_t surface) const;
   // Number of LU factorizations so far (the rest were reused).
   int factorizations() const { return factorizations_; }
 
@@ -183,6 +201,8 @@ class UvlmSolver {
   bool farWakeAttached(const WakeState& w, double drift) const;
   double farGamma(const WakeState& w, int ns, int j) const;  // ring circulation of the far wake
   void appendFarWake(SegmentSoA& s, const WakeState& w, std::size_t surface, double drift) const;
+  // Segments per filament of the far wake continuing w (revolutions, or more for min_depth).
+  int farWakeSegments(const WakeState& w, std::size_t surface, double drift) const;
   Eigen::MatrixXd influenceMatrix(const Eigen::Vector3d* steady_direction, double steady_length) const;
   bool latticeMovedRigidly() const;
   // The wake convection of the next step: the option, or prescribed during the start-up.

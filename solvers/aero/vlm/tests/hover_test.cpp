@@ -1,18 +1,21 @@
 // Hover of the four-blade rotor of cases/vlm_hover_free_wake.case in process (no DDS): the
 // momentum-theory check of issue 5 with the helical far wake (uvlm_solver.hpp, HelicalFarWake),
-// and unit tests of the far wake and the prescribed start.
+// and unit tests of the far wake, the rotor wake defaults and the prescribed start.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "solvers/aero/vlm/hover_relaxation.hpp"
+#include "solvers/aero/vlm/rotor_wake_defaults.hpp"
 #include "solvers/aero/vlm/uvlm_solver.hpp"
 
 namespace swashplate::vlm {
@@ -402,6 +405,108 @@ TEST(FarWake, AttachesOnceTheWakeHasItsFullLengthAndAddsInducedVelocity) {
   EXPECT_LT(far.inducedVelocity(hub)[0].z(), plain.inducedVelocity(hub)[0].z() - 1.0);
 }
 
+TEST(FarWake, MinDepthAddsTurnsUntilItsEndLiesThatFarDownstream) {
+  // The prescribed wake descends at 6 m/s, so the drift is -6 m/s and each far-wake segment
+  // (1/12 turn, 2 pi/(12 Omega) s of age) lies 0.1047 m lower than the one before.
+  const HoverRotor rotor;
+  SolverOptions o = prescribedDescent();
+  o.max_wake_rows = 9;
+  o.far_wake.enabled = true;
+  o.far_wake.rotation_rate = HoverRotor::kOmega;
+  o.far_wake.revolutions = 1.0;
+  SolverOptions deep = o, capped = o;
+  deep.far_wake.min_depth = 8.0 * HoverRotor::kRadius;  // 4 diameters
+  capped.far_wake.min_depth = 1e4;
+  capped.far_wake.max_revolutions = 50.0;
+  UvlmSolver one(rotor.surfaces(), o), four_d(rotor.surfaces(), deep), cap(rotor.surfaces(), capped);
+  const double dpsi = 10.0 * kPi / 180.0, dt = dpsi / HoverRotor::kOmega;
+  for (int n = 0; n <= 12; ++n) {
+    for (UvlmSolver* s : {&one, &four_d, &cap}) s->step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dt);
+    if (n == 8) {
+      EXPECT_EQ(four_d.farWakeExtent(0).revolutions, 0.0);  // not truncated yet: none attached
+    }
+  }
+  const double per_segment = 6.0 * 2.0 * kPi / HoverRotor::kOmega / 12.0;  // m
+  const UvlmSolver::FarWakeExtent e1 = one.farWakeExtent(0), e4 = four_d.farWakeExtent(0), ec = cap.farWakeExtent(0);
+  // The oldest tip node (shed at the pitched blade's trailing edge, so not exactly 6 m/s x its age).
+  const WakeState& w = one.wake(0);
+  const double h0 = -w.nodes[3 * (static_cast<std::size_t>(w.rows) * (HoverRotor::kStrips + 1) - 1) + 2];
+  EXPECT_NEAR(h0, 6.0 * w.age.back(), 0.03);
+  EXPECT_EQ(e1.revolutions, 1.0);
+  EXPECT_NEAR(e1.depth, h0 + 12.0 * per_segment, 1e-9);
+  // TOLERANCE: the end lies between 4 diameters and one segment beyond (whole segments), 1e-9 m.
+  EXPECT_GE(e4.depth, 40.0 - 1e-9);
+  EXPECT_LT(e4.depth, 40.0 + per_segment + 1e-9);
+  EXPECT_NEAR(e4.revolutions, std::ceil((40.0 - h0) / per_segment) / 12.0, 1e-12);
+  EXPECT_EQ(ec.revolutions, 50.0);  // the cap
+  EXPECT_LT(ec.depth, 1e4);
+  // More far wake, more downwash at the disk, less thrust; the cap's 50 turns more still.
+  EXPECT_LT(HoverRotor::thrust(four_d), HoverRotor::thrust(one));
+  EXPECT_LT(HoverRotor::thrust(cap), HoverRotor::thrust(four_d));
+}
+
+TEST(FarWake, DownstreamOnlyWaitsForAWakeDriftingAgainstTheAxis) {
+  // A wake carried up at 6 m/s (above a rotor lifting along +z): attached by default, not when
+  // the far wake may only continue a wake downstream of the thrust.
+  const HoverRotor rotor;
+  SolverOptions o = prescribedDescent();
+  o.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, 6.0);
+  o.max_wake_rows = 9;
+  o.far_wake.enabled = true;
+  o.far_wake.rotation_rate = HoverRotor::kOmega;
+  SolverOptions down = o;
+  down.far_wake.downstream_only = true;
+  UvlmSolver any(rotor.surfaces(), o), only(rotor.surfaces(), down);
+  const double dpsi = 10.0 * kPi / 180.0, dt = dpsi / HoverRotor::kOmega;
+  for (int n = 0; n <= 12; ++n) {
+    any.step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dt);
+    only.step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dt);
+  }
+  EXPECT_NEAR(any.farWakeDrift(), 6.0, 1e-9);
+  EXPECT_TRUE(std::isnan(only.farWakeDrift()));
+  EXPECT_EQ(only.farWakeExtent(0).revolutions, 0.0);
+}
+
+TEST(RotorWakeDefaults, HoverGetsTwoRevolutionsAndAFarWakeToFourDiameters) {
+  RotorWakeInput in;
+  in.radius = 5.0;
+  in.rotation_rate = -30.0;  // either sense
+  in.dt = 10.0 * kPi / 180.0 / 30.0;
+  in.free_stream = Eigen::Vector3d(0.04, 0.0, -3.0);  // climb, in-plane 0.04 m/s: mu 2.7e-4
+  const RotorWakeLength d = defaultRotorWake(in);
+  EXPECT_TRUE(d.axial);
+  EXPECT_NEAR(d.advance_ratio, 0.04 / 150.0, 1e-15);
+  EXPECT_EQ(d.max_wake_rows, 73);  // 2 x 36 rows of 10 deg, plus the trailing-edge row
+  EXPECT_EQ(d.far_wake_min_depth, 40.0);
+  EXPECT_EQ(d.far_wake_revolutions, 1.0);
+  EXPECT_EQ(d.max_wake_age, 0.0);
+  EXPECT_NE(d.description.find("73 node rows"), std::string::npos) << d.description;
+  in.diameters = 6.0;
+  EXPECT_EQ(defaultRotorWake(in).far_wake_min_depth, 60.0);
+}
+
+TEST(RotorWakeDefaults, EdgewiseFlightIsCutWhenTheFreeStreamCarriedItFourDiameters) {
+  RotorWakeInput in;
+  in.radius = 5.0;
+  in.rotation_rate = 30.0;
+  in.dt = 0.005;
+  in.free_stream = Eigen::Vector3d(-30.0, 0.0, 0.0);  // mu 0.2
+  const RotorWakeLength d = defaultRotorWake(in);
+  EXPECT_FALSE(d.axial);
+  EXPECT_NEAR(d.advance_ratio, 0.2, 1e-15);
+  EXPECT_NEAR(d.max_wake_age, 40.0 / 30.0, 1e-15);
+  EXPECT_EQ(d.max_wake_rows, 0);
+  EXPECT_EQ(d.far_wake_min_depth, 0.0);
+  for (auto bad : {&RotorWakeInput::radius, &RotorWakeInput::dt, &RotorWakeInput::diameters}) {
+    RotorWakeInput b = in;
+    b.*bad = 0.0;
+    EXPECT_THROW(defaultRotorWake(b), std::invalid_argument);
+  }
+  RotorWakeInput b = in;
+  b.free_stream.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(defaultRotorWake(b), std::invalid_argument);
+}
+
 TEST(FarWake, RejectsBadOptions) {
   const HoverRotor rotor;
   SolverOptions o;
@@ -419,6 +524,11 @@ TEST(FarWake, RejectsBadOptions) {
   EXPECT_THROW(UvlmSolver(rotor.surfaces(), o), std::invalid_argument);
   o.far_wake.axis = Eigen::Vector3d::UnitZ();
   EXPECT_NO_THROW(UvlmSolver(rotor.surfaces(), o));
+  o.far_wake.min_depth = -1.0;
+  EXPECT_THROW(UvlmSolver(rotor.surfaces(), o), std::invalid_argument);
+  o.far_wake.min_depth = 40.0;
+  o.far_wake.max_revolutions = 4.0;  // below revolutions (5)
+  EXPECT_THROW(UvlmSolver(rotor.surfaces(), o), std::invalid_argument);
   SolverOptions start;
   start.prescribed_start = true;
   EXPECT_THROW(UvlmSolver(rotor.surfaces(), start), std::invalid_argument);
