@@ -40,6 +40,7 @@ namespace lds = protocol::loads;
 using Eigen::Vector3d;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kRelaxedStartWakeCoreFraction = 1.0;  // -, wake_core_fraction's default with relaxed_start
 // Same sample radii and tags as the strip server, so the two servers' channels line up.
 
 Vector3d vec(const casefile::Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -222,7 +223,15 @@ class VlmServer final : public runtime::Server {
     options.kinematic_viscosity = (flight.viscosity() > 0 ? flight.viscosity() : 1.81e-5) / options.density;
     options.core_model = cfg.core_model() == casefile::VLM_LAMB_OSEEN ? vlm::CoreModel::kLambOseen
                                                                        : vlm::CoreModel::kVatistas;
-    if (cfg.wake_core_fraction() > 0) options.wake_core_fraction = cfg.wake_core_fraction();
+    if (cfg.wake_core_fraction() > 0) {
+      options.wake_core_fraction = cfg.wake_core_fraction();
+    } else if (cfg.relaxed_start()) {
+      // The periodic wake's young tip vortex passes just under the next blade and has had no time
+      // to grow a core: with the time-marching default (0.25) the relaxation diverges (node change
+      // 1.5 R after 150 iterations on cases/vlm_hover_free_wake.case, 2 free revolutions), with 0.5
+      // it stalls at 0.056 R; one element converges in 96 iterations (solvers/aero/vlm/README.md).
+      options.wake_core_fraction = kRelaxedStartWakeCoreFraction;
+    }
     if (cfg.bound_core_fraction() > 0) options.bound_core_fraction = cfg.bound_core_fraction();
     if (cfg.core_growth_delta() > 0) options.core_growth_delta = cfg.core_growth_delta();
     if (cfg.max_wake_age() > 0) options.max_wake_age = cfg.max_wake_age();

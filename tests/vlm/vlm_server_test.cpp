@@ -148,8 +148,7 @@ casefile::Case relaxedCase() {
   cfg.set_relaxed_start(true);
   cfg.set_max_wake_rows(36);  // one revolution of 10-degree rows
   cfg.set_far_wake_revolutions(20.0);
-  cfg.set_wake_core_fraction(1.0);
-  cfg.set_core_growth_delta(1000.0);
+  cfg.set_core_growth_delta(1000.0);  // the wake core: relaxed_start's default of one element (0.25 diverges)
   return c;
 }
 
@@ -172,7 +171,7 @@ TEST(VlmServerRelaxed, RelaxedStartIsPeriodicFromTheFirstStep) {
   std::printf("relaxed start: CT %.5e at the first step, largest change over half a revolution %.2e\n", ct0, worst);
   EXPECT_GT(ct0, 2.5e-3);
   EXPECT_LT(ct0, 4.5e-3);
-  // TOLERANCE 5%: measured 3.7% with this one revolution of free wake (kept short for time); with
+  // TOLERANCE 5%: measured 0.57% on 2026-12-13 (3.7% recorded in session 4) with this one revolution of free wake (kept short for time); with
   // two revolutions (vlm_free_wake_hover, in process) CT stays within 0.2% over a revolution.
   EXPECT_LT(worst, 0.05);
 }
