@@ -26,3 +26,9 @@ add_subdirectory(control/tests)
 # Strip-theory benchmark (own main, not a test): `scripts/bench aero-strip`, see bench/strip_bench.cpp.
 add_executable(strip_bench aero/bench/strip_bench.cpp)
 target_link_libraries(strip_bench PRIVATE swashplate_adapters swashplate_warnings)
+
+# The shipped BO105 structure as the server runs it (own main, not a test): `scripts/bench structure`,
+# see structure/bench/shipped_bench.cpp.
+add_executable(structure_shipped_bench structure/bench/shipped_bench.cpp)
+target_link_libraries(structure_shipped_bench PRIVATE swashplate_adapters swashplate_warnings)
+target_compile_definitions(structure_shipped_bench PRIVATE SWASHPLATE_SOURCE_DIR_STRING="${SWASHPLATE_SOURCE_DIR}")

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iterator>
@@ -29,6 +30,9 @@ namespace ld = protocol::loads;
 using structure::Mat3;
 using structure::Vec3;
 using structure::Vec6;
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 Vec3 vec(const cf::Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -143,6 +147,7 @@ class MultibodyServer final : public runtime::Server {
 
   void advance(const runtime::StepContext& ctx, const runtime::StepInputs& in, runtime::StepOutputs& out) override {
     structure::StructuralModel& m = *built_.model;
+    const auto t0 = Clock::now();
     applyLoads(in);
     for (auto& [coordinate, input] : joint_inputs_) {
       ActuatedAngle& ramp = *coordinate->ramp;
@@ -150,6 +155,7 @@ class MultibodyServer final : public runtime::Server {
     }
     for (const auto& [force, input] : force_inputs_)
       m.setJointSpringForce(force->element, force->scale * value(in, input) + force->offset);
+    const auto t1 = Clock::now();
     iterations_ = 0;
     for (int k = 0; k < substeps_; ++k) {
       const structure::DynamicStepReport rep = solver_->step();
@@ -164,8 +170,21 @@ class MultibodyServer final : public runtime::Server {
       fail(fmt::format("internal time {} s does not reach t_n+1 = {} s (the case's dt is {} s)", m.time(),
                        ctx.time + ctx.dt, options_dt_ * substeps_));
     m.setTime(ctx.time + ctx.dt);
-    write(out);
+    const auto t2 = Clock::now();
+    writeMarkers(out);
+    const auto t3 = Clock::now();
+    writeSensors(out);
+    const auto t4 = Clock::now();
+    profile_.steps += 1;
+    profile_.iterations += iterations_;
+    profile_.loadSeconds += seconds(t0, t1);
+    profile_.solveSeconds += seconds(t1, t2);
+    profile_.markerSeconds += seconds(t2, t3);
+    profile_.sensorSeconds += seconds(t3, t4);
+    profile_.solver = solver_->stats();
   }
+
+  const MultibodyProfile& profile() const { return profile_; }
 
   // At a step boundary: the model's carried state (nodal positions, rotations, velocities,
   // accelerations, multipliers, time, constraint scale, unwrapped joint coordinates, joint-spring
@@ -392,6 +411,11 @@ class MultibodyServer final : public runtime::Server {
   }
 
   void write(runtime::StepOutputs& out) const {
+    writeMarkers(out);
+    writeSensors(out);
+  }
+
+  void writeMarkers(runtime::StepOutputs& out) const {
     const structure::StructuralModel& m = *built_.model;
     for (const SurfaceBinding& b : bindings_) {
       std::vector<double> data(b.stations.size() * kin::kStride);
@@ -401,6 +425,9 @@ class MultibodyServer final : public runtime::Server {
       }
       out.surfaces[b.surface] = std::move(data);
     }
+  }
+
+  void writeSensors(runtime::StepOutputs& out) const {
     out.sensors.clear();
     for (const auto& s : config_.sensors()) out.sensors.push_back(sensor(s));
     out.sensors.push_back(iterations_);
@@ -471,6 +498,7 @@ class MultibodyServer final : public runtime::Server {
   int substeps_ = 1;
   double options_dt_ = 0.0;  // s, substep
   int iterations_ = 0;
+  MultibodyProfile profile_;
   std::vector<SurfaceBinding> bindings_;
   std::vector<protocol::Channel> channels_;
   std::vector<std::pair<ActuatedCoordinate*, Input>> joint_inputs_;
@@ -489,6 +517,11 @@ std::vector<protocol::Channel> multibodyChannels(const cf::Participant& p) {
 
 std::unique_ptr<runtime::Server> makeMultibody(const cf::Case& c, const cf::Participant& p) {
   return std::make_unique<MultibodyServer>(c, p);
+}
+
+std::optional<MultibodyProfile> multibodyProfile(const runtime::Server& server) {
+  if (const auto* m = dynamic_cast<const MultibodyServer*>(&server)) return m->profile();
+  return std::nullopt;
 }
 
 }  // namespace swashplate::adapters

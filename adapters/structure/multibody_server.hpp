@@ -16,8 +16,10 @@
 #pragma once
 
 #include "hub/runtime/server.hpp"
+#include "solvers/structure/dynamic_solver.hpp"
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace swashplate::adapters {
@@ -26,5 +28,20 @@ namespace swashplate::adapters {
 // newton_iterations.
 std::vector<protocol::Channel> multibodyChannels(const casefile::Participant&);
 std::unique_ptr<runtime::Server> makeMultibody(const casefile::Case&, const casefile::Participant&);
+
+// Where a multibody server's advance() calls spent their time, summed over the steps so far
+// (steady clock; for benchmarks: adapters/structure/bench/shipped_bench.cpp). The four parts cover
+// the whole of advance() except the clock reads themselves.
+struct MultibodyProfile {
+  long steps = 0;               // advance() calls
+  long iterations = 0;          // Newton iterations, all substeps
+  double loadSeconds = 0.0;     // station loads -> nodal loads, actuator inputs (applyLoads, ramps)
+  double solveSeconds = 0.0;    // DynamicSolver::step over the substeps
+  double markerSeconds = 0.0;   // marker kinematics of every surface
+  double sensorSeconds = 0.0;   // sensor channels
+  structure::DynamicStats solver;  // the solver's own split of solveSeconds
+};
+// The profile of a server made by makeMultibody; nullopt for any other server.
+std::optional<MultibodyProfile> multibodyProfile(const runtime::Server& server);
 
 }  // namespace swashplate::adapters
