@@ -363,7 +363,13 @@ class MultibodyServer final : public runtime::Server {
       }
       bindings_.push_back(std::move(binding));
     }
+    nodalLoads_.assign(static_cast<std::size_t>(m.nodeCount()), Vec6::Zero());
+    for (const SurfaceBinding& b : bindings_)
+      for (const MarkerStation& st : b.stations) loadedNodes_.push_back(st.node);
+    std::sort(loadedNodes_.begin(), loadedNodes_.end());
+    loadedNodes_.erase(std::unique(loadedNodes_.begin(), loadedNodes_.end()), loadedNodes_.end());
     for (const auto& sensor : config_.sensors()) {
+      sensors_.push_back(resolveSensor(sensor));
       std::string where = sensor.frame_node().empty() ? "model frame" : "frame of node '" + sensor.frame_node() + "'";
       const char* axis = sensor.component() == 0 ? "x" : sensor.component() == 1 ? "y" : "z";
       const std::string kind = cf::MbSensor::Kind_Name(sensor.kind());
@@ -384,12 +390,14 @@ class MultibodyServer final : public runtime::Server {
   }
 
   // Coupled loads(n) on the nodes (dead, held over the step) plus the constant loads and the torques.
+  // The nodes that carry stations are fixed at binding (loadedNodes_, ascending) and the nodal sums
+  // live in a kept buffer: no allocation per step, the same sums in the same order as before.
   void applyLoads(const runtime::StepInputs& in) {
     structure::StructuralModel& m = *built_.model;
     m.clearLoads();
     for (const auto& l : built_.loads) m.addPointLoad(l);
-    std::vector<Vec6> nodal(static_cast<std::size_t>(m.nodeCount()), Vec6::Zero());
-    std::vector<bool> loaded(nodal.size(), false);
+    std::vector<Vec6>& nodal = nodalLoads_;
+    for (const int n : loadedNodes_) nodal[static_cast<std::size_t>(n)].setZero();
     for (const SurfaceBinding& b : bindings_) {
       const auto it = in.surfaces.find(b.surface);
       if (it == in.surfaces.end()) fail(fmt::format("no loads for surface '{}' at level {}", b.surface, in.level));
@@ -401,11 +409,12 @@ class MultibodyServer final : public runtime::Server {
         const structure::NodeState& node = m.state()[static_cast<std::size_t>(st.node)];
         const Vec3 point = node.position + node.rotation * st.offset;
         nodal[static_cast<std::size_t>(st.node)] += stationLoadOnNode(point, node.position, &it->second[k * ld::kStride]);
-        loaded[static_cast<std::size_t>(st.node)] = true;
       }
     }
-    for (std::size_t n = 0; n < nodal.size(); ++n)
-      if (loaded[n]) m.addPointLoad({static_cast<int>(n), nodal[n].head<3>(), nodal[n].tail<3>(), false});
+    for (const int n : loadedNodes_) {
+      const Vec6& f = nodal[static_cast<std::size_t>(n)];
+      m.addPointLoad({n, f.head<3>(), f.tail<3>(), false});
+    }
     for (const auto& [torque, input] : torque_inputs_)
       m.addPointLoad({torque->node, Vec3::Zero(), (torque->scale * value(in, input) + torque->offset) * torque->axis, true});
   }
@@ -429,29 +438,68 @@ class MultibodyServer final : public runtime::Server {
 
   void writeSensors(runtime::StepOutputs& out) const {
     out.sensors.clear();
-    for (const auto& s : config_.sensors()) out.sensors.push_back(sensor(s));
+    for (const ResolvedSensor& s : sensors_) out.sensors.push_back(sensor(s));
     out.sensors.push_back(iterations_);
   }
 
-  double sensor(const cf::MbSensor& s) const {
-    const structure::StructuralModel& m = *built_.model;
-    const auto c = static_cast<int>(s.component());
-    const Mat3 frame = s.frame_node().empty()
-                           ? Mat3::Identity()
-                           : m.state()[static_cast<std::size_t>(built_.nodes.at(s.frame_node()))].rotation;
-    const auto inFrame = [&](const Vec3& v) { return (frame.transpose() * v)(c); };
+  // A sensor with its names resolved to ids once, at binding (sensor() runs every step).
+  struct ResolvedSensor {
+    cf::MbSensor::Kind kind = cf::MbSensor::KIND_UNSET;
+    int component = 0;
+    int frame_node = -1;  // -1: model frame
+    int node = -1;        // node sensors
+    int joint = -1;       // joint sensors: the StructuralModel joint id
+    int coordinate = 0;
+    bool relative = false;
+    MultibodyBeam beam;   // beam sensors
+  };
+
+  ResolvedSensor resolveSensor(const cf::MbSensor& s) const {
     using K = cf::MbSensor;
+    ResolvedSensor r;
+    r.kind = s.kind();
+    r.component = static_cast<int>(s.component());
+    r.frame_node = s.frame_node().empty() ? -1 : built_.nodes.at(s.frame_node());
+    r.coordinate = static_cast<int>(s.coordinate());
+    r.relative = s.relative();
     switch (s.kind()) {
       case K::NODE_POSITION:
       case K::NODE_VELOCITY:
       case K::NODE_ROTATION:
+      case K::NODE_ANGULAR_VELOCITY: r.node = built_.nodes.at(s.target()); break;
+      case K::JOINT_ANGLE:
+      case K::JOINT_RATE:
+      case K::JOINT_FORCE:
+      case K::JOINT_MOMENT:
+      case K::JOINT_COORDINATE:
+      case K::JOINT_COORDINATE_RATE:
+      case K::JOINT_DRIVE_FORCE:
+        r.joint = built_.joints[static_cast<std::size_t>(built_.joint_by_name.at(s.target()))].id;
+        break;
+      case K::BEAM_FORCE:
+      case K::BEAM_MOMENT: r.beam = built_.beams.at(s.target()); break;
+      default: break;
+    }
+    return r;
+  }
+
+  double sensor(const ResolvedSensor& s) const {
+    const structure::StructuralModel& m = *built_.model;
+    const int c = s.component;
+    const Mat3 frame = s.frame_node < 0 ? Mat3::Identity() : m.state()[static_cast<std::size_t>(s.frame_node)].rotation;
+    const auto inFrame = [&](const Vec3& v) { return (frame.transpose() * v)(c); };
+    using K = cf::MbSensor;
+    switch (s.kind) {
+      case K::NODE_POSITION:
+      case K::NODE_VELOCITY:
+      case K::NODE_ROTATION:
       case K::NODE_ANGULAR_VELOCITY: {
-        const auto n = static_cast<std::size_t>(built_.nodes.at(s.target()));
+        const auto n = static_cast<std::size_t>(s.node);
         const structure::NodeState& q = m.state()[n];
-        if (s.kind() == K::NODE_POSITION)
-          return inFrame(s.relative() ? Vec3(q.position - m.referenceState()[n].position) : q.position);
-        if (s.kind() == K::NODE_VELOCITY) return inFrame(m.velocities()[n].head<3>());
-        if (s.kind() == K::NODE_ANGULAR_VELOCITY) return inFrame(m.velocities()[n].tail<3>());
+        if (s.kind == K::NODE_POSITION)
+          return inFrame(s.relative ? Vec3(q.position - m.referenceState()[n].position) : q.position);
+        if (s.kind == K::NODE_VELOCITY) return inFrame(m.velocities()[n].head<3>());
+        if (s.kind == K::NODE_ANGULAR_VELOCITY) return inFrame(m.velocities()[n].tail<3>());
         return inFrame(structure::logMap(q.rotation * m.referenceState()[n].rotation.transpose()));
       }
       case K::JOINT_ANGLE:
@@ -461,23 +509,22 @@ class MultibodyServer final : public runtime::Server {
       case K::JOINT_COORDINATE:
       case K::JOINT_COORDINATE_RATE:
       case K::JOINT_DRIVE_FORCE: {
-        const int id = built_.joints[static_cast<std::size_t>(built_.joint_by_name.at(s.target()))].id;
-        const int k = static_cast<int>(s.coordinate());
-        if (s.kind() == K::JOINT_ANGLE) return m.jointAngle(id);
-        if (s.kind() == K::JOINT_RATE) return m.jointCoordinateRate(id, 0);
-        if (s.kind() == K::JOINT_COORDINATE) return m.jointCoordinate(id, k);
-        if (s.kind() == K::JOINT_COORDINATE_RATE) return m.jointCoordinateRate(id, k);
-        if (s.kind() == K::JOINT_DRIVE_FORCE) return m.jointDriveForce(id, k);
+        const int id = s.joint;
+        const int k = s.coordinate;
+        if (s.kind == K::JOINT_ANGLE) return m.jointAngle(id);
+        if (s.kind == K::JOINT_RATE) return m.jointCoordinateRate(id, 0);
+        if (s.kind == K::JOINT_COORDINATE) return m.jointCoordinate(id, k);
+        if (s.kind == K::JOINT_COORDINATE_RATE) return m.jointCoordinateRate(id, k);
+        if (s.kind == K::JOINT_DRIVE_FORCE) return m.jointDriveForce(id, k);
         // The constraints' load on node_b: force, and moment about node_b (StructuralModel::jointForceOnB).
         const Vec6 load = m.jointForceOnB(id);
-        return inFrame(s.kind() == K::JOINT_FORCE ? Vec3(load.head<3>()) : Vec3(load.tail<3>()));
+        return inFrame(s.kind == K::JOINT_FORCE ? Vec3(load.head<3>()) : Vec3(load.tail<3>()));
       }
       case K::BEAM_FORCE:
       case K::BEAM_MOMENT: {
-        const MultibodyBeam& b = built_.beams.at(s.target());
-        const int offset = s.kind() == K::BEAM_FORCE ? 0 : 3;
-        if (b.three_node) return sectional<3>(m.beams3()[static_cast<std::size_t>(b.index)])(offset + c);
-        return sectional<2>(m.beams2()[static_cast<std::size_t>(b.index)])(offset + c);
+        const int offset = s.kind == K::BEAM_FORCE ? 0 : 3;
+        if (s.beam.three_node) return sectional<3>(m.beams3()[static_cast<std::size_t>(s.beam.index)])(offset + c);
+        return sectional<2>(m.beams2()[static_cast<std::size_t>(s.beam.index)])(offset + c);
       }
       default: return 0.0;
     }
@@ -500,7 +547,10 @@ class MultibodyServer final : public runtime::Server {
   int iterations_ = 0;
   MultibodyProfile profile_;
   std::vector<SurfaceBinding> bindings_;
+  std::vector<int> loadedNodes_;   // nodes carrying stations, ascending
+  std::vector<Vec6> nodalLoads_;   // per node, the station loads' sum (applyLoads)
   std::vector<protocol::Channel> channels_;
+  std::vector<ResolvedSensor> sensors_;  // config_.sensors(), resolved
   std::vector<std::pair<ActuatedCoordinate*, Input>> joint_inputs_;
   std::vector<std::pair<const MultibodyTorque*, Input>> torque_inputs_;
   std::vector<std::pair<const MultibodyJointForce*, Input>> force_inputs_;

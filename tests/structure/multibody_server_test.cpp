@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -223,6 +224,7 @@ participants { name: "blade" role: STRUCTURE model: "multibody" multibody {
   EXPECT_EQ(out.sensors[0], 0.0);
   const double dt = 0.01;
   double previous = 0.0;
+  double iterations = 0.0;  // the newton_iterations channel, summed
   for (int n = 0; n < 20; ++n) {
     const double u = 0.2 * std::sin(0.3 * n);
     runtime::StepInputs in;
@@ -241,9 +243,23 @@ participants { name: "blade" role: STRUCTURE model: "multibody" multibody {
     EXPECT_NEAR(out.sensors[1], (phi - previous) / dt, 0.2) << n;
     EXPECT_NEAR(out.sensors[2], phi, 1e-5) << n;                       // a stiff blade turns with its root
     previous = phi;
+    iterations += out.sensors.back();
   }
   // The bearing drives the blade's pitch inertia: its moment about x is not zero while it turns.
   EXPECT_GT(std::abs(out.sensors[3]), 0.0);
+  // The benchmark's profile (multibodyProfile) counts what the channels report, and the solver's
+  // split lies inside the solve part (4 substeps a step).
+  const std::optional<adapters::MultibodyProfile> profile = adapters::multibodyProfile(*server);
+  ASSERT_TRUE(profile.has_value());
+  EXPECT_EQ(profile->steps, 20);
+  EXPECT_EQ(static_cast<double>(profile->iterations), iterations);
+  EXPECT_EQ(profile->solver.steps, 80);
+  EXPECT_EQ(profile->solver.iterations, profile->iterations);
+  const structure::DynamicStats& s = profile->solver;
+  EXPECT_GT(profile->solveSeconds, 0.0);
+  EXPECT_LE(s.residualSeconds + s.jacobianSeconds + s.factorSeconds + s.solveSeconds, profile->solveSeconds);
+  EXPECT_GE(profile->loadSeconds, 0.0);
+  EXPECT_GT(profile->markerSeconds + profile->sensorSeconds, 0.0);
 }
 
 

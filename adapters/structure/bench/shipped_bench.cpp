@@ -20,6 +20,7 @@
 //   --case FILE     another case (default: the source tree's cases/bo105_hover.case)
 //   --steps N       N steps (default: the case's whole run, 720 steps; more for profiling)
 //   --solver TEXT   replace the rotor's `solver { }` block (protobuf text format of MbSolver), for A/B
+//   --history FILE  the rotor's sensor channels after every step as CSV (step, then the channels)
 // Ends with `RESULT structure_shipped_bo105_realtime_factor=<x>`.
 #include "adapters/models.hpp"
 #include "adapters/structure/multibody_server.hpp"
@@ -53,7 +54,7 @@ double cpuSeconds() {
 }
 
 int usage(const char* message) {
-  std::fprintf(stderr, "structure_shipped_bench: %s (options: --case FILE, --steps N, --solver TEXT)\n", message);
+  std::fprintf(stderr, "structure_shipped_bench: %s (options: --case FILE, --steps N, --solver TEXT, --history FILE)\n", message);
   return 2;
 }
 
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
   long maxSteps = -1;
   std::string solverText;
   bool replaceSolver = false;
+  std::string historyFile;
   for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
     if (i + 1 >= argc) return usage(("option " + key + " needs a value").c_str());
@@ -81,6 +83,8 @@ int main(int argc, char** argv) {
       maxSteps = std::strtol(value.c_str(), &end, 10);
       if (end == value.c_str() || *end != '\0' || maxSteps <= 0)
         return usage(("--steps expects a positive integer, found '" + value + "'").c_str());
+    } else if (key == "--history") {
+      historyFile = value;
     } else if (key == "--solver") {
       solverText = value;
       replaceSolver = true;
@@ -126,6 +130,16 @@ int main(int argc, char** argv) {
     const double t0 = c.time().start();
     rotor->initialize({0, t0, {}, {}}, kinematics);
     air->initialize({0, t0, kinematics.surfaces, {}}, loads);
+    std::FILE* history = historyFile.empty() ? nullptr : std::fopen(historyFile.c_str(), "w");
+    if (!historyFile.empty() && history == nullptr) {
+      std::fprintf(stderr, "structure_shipped_bench: cannot write --history file '%s'\n", historyFile.c_str());
+      return 1;
+    }
+    if (history != nullptr) {
+      std::fprintf(history, "step");
+      for (const auto& ch : channels) std::fprintf(history, ",%s", ch.name.c_str());
+      std::fprintf(history, "\n");
+    }
     std::vector<double> wall;
     wall.reserve(static_cast<std::size_t>(steps));
     double cpu = 0.0;
@@ -139,7 +153,13 @@ int main(int argc, char** argv) {
       wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
       cpu += cpuSeconds() - c0;
       air->advance(ctx, {step + 1, tn + dt, kinematics.surfaces, {}}, loads);
+      if (history != nullptr) {
+        std::fprintf(history, "%ld", n + 1);
+        for (const double v : kinematics.sensors) std::fprintf(history, ",%.17g", v);
+        std::fprintf(history, "\n");
+      }
     }
+    if (history != nullptr) std::fclose(history);
     const adapters::MultibodyProfile profile = adapters::multibodyProfile(*rotor).value();
     std::vector<double> sorted = wall;
     std::sort(sorted.begin(), sorted.end());
