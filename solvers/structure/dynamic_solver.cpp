@@ -197,9 +197,14 @@ void DynamicSolver::solveCorotated() {
     return;
   }
   std::fill(corotations_.begin(), corotations_.end(), q);
-  // The joints' multipliers stay here: turned with the hub, the shipped BO105 case converged in
-  // 3.2 instead of 9.5 iterations but to a tip flap 2.5e-6 off the node-by-node and unturned
-  // answers (which agree to 3e-8), not yet understood.
+  // The joints' multipliers stay here. Turned with the hub, the shipped BO105 case converged in
+  // 3.2 instead of 9.5 iterations, to a final tip flap 4.4e-7 m (1.3e-6 m over the run) off full
+  // Newton at tolerances 1e-12, against 9e-9 for the node-by-node mode and 1e-10 unturned. Not an
+  // inconsistency (session 6, docs/PERFORMANCE.md): every step meets the tolerances (the true
+  // remaining error, a fresh Newton increment at each accepted state, stays below 5.5e-9) and the
+  // difference vanishes with them (2e-8 at 1e-10, 1e-9 at 1e-12); the hub-turned stale matrix
+  // leaves its per-step error in the blades' own flap and pitch always on one side, so it adds up
+  // over the run. The node-by-node mode is the one to turn multipliers with.
   solveTurned(false);
 }
 
