@@ -289,9 +289,19 @@ DynamicSolver::Attempt DynamicSolver::attempt(double h) {
   const double c3 = alphaM_ / (1.0 - alphaM_);
   const bool extrapolate = !energyScheme() && options_.predictor == DynamicPredictor::Extrapolated;
   if (extrapolate && historyStep_ != h) historyCount_ = 0;
-  // Frames at t_n and t_n+1 (setTime has moved a prescribed corotationNode to t_n+1).
+  // Frames at t_n and t_n+1. setTime has moved a prescribed corotationNode to t_n+1; a free one (a
+  // hub on a driven shaft joint, as in the shipped BO105 cases) is still at t_n here, so its frame at
+  // t_n+1 is its own constant-acceleration prediction (exact for a steady spin). Taking it at t_n
+  // left the blades' centripetal accelerations unturned: on the shipped BO105 the first residual
+  // kept ~600 N along the blades' lag direction and the extrapolated predictor gained nothing.
   const Mat3 frame0 = predictorFrame(qSaved_);
-  const Mat3 frame1 = predictorFrame(q);
+  Mat3 frame1 = predictorFrame(q);
+  if (extrapolate && options_.corotationNode >= 0 && !model_.isPrescribed(options_.corotationNode)) {
+    const auto i = static_cast<std::size_t>(options_.corotationNode);
+    const Vec3 a1 = (c1 * vdotSaved_[i] + c2 * vdotSaved_[i] - c3 * aSaved_[i]).tail<3>();
+    const Vec3 dPsi = h * vSaved_[i].tail<3>() + h * h * (0.5 - beta_) * aSaved_[i].tail<3>() + h * h * beta_ * a1;
+    frame1 = expMap(dPsi) * qSaved_[i].rotation;
+  }
   for (const int n : freeNodes_) {
     const auto i = static_cast<std::size_t>(n);
     if (energyScheme()) {

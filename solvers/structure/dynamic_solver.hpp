@@ -84,7 +84,8 @@ enum class DynamicScheme { GeneralizedAlpha, EnergyPreserving, EnergyDecaying };
 //    steps of the same size (quadratic from three, linear from two, constant from one),
 //    written in the frame of corotationNode (or the inertial frame when it is -1), so on a
 //    spinning rotor the blades' centripetal and oscillating accelerations are carried along
-//    with the hub instead of being frozen in space. The history restarts when the step size
+//    with the hub instead of being frozen in space. A free corotationNode (a hub on a driven
+//    shaft joint) has its frame at t_n+1 from its own constant-acceleration prediction. The history restarts when the step size
 //    changes (step cuts).
 enum class DynamicPredictor { ConstantAcceleration, Extrapolated };
 

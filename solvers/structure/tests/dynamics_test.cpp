@@ -538,13 +538,17 @@ void buildHingedRotor(HingedRotor& r, double omega, double e) {
 // matrix went stale (over 3 revolutions: full Newton 864 iterations; node by node 4604 iterations
 // and 93 matrices unturned, 1896 and 1 turned). Iteration counts are deterministic, so the test
 // bounds them: fewer than 2.5 times full Newton's with at most a few matrices.
+// Variant 2 adds the extrapolated predictor in the frame of the hub, which here is a FREE node on
+// the driven shaft joint: its frame at t_n+1 is its own prediction (the blades' accelerations turn
+// with it); with the frame taken at t_n, as before session 6, the predictor gained nothing on the
+// shipped BO105 (3.14 against 3.13 iterations a step; with the frame predicted 2.30) and 2.5% here.
 TEST(DynamicSolver, NodeCorotationWithJointsMatchesFullNewton) {
   const double omega = 2.0 * kPi;
-  std::vector<double> flap[2];
-  long iterations[2] = {0, 0};
-  long matrices[2] = {0, 0};
+  std::vector<double> flap[3];
+  long iterations[3] = {0, 0, 0};
+  long matrices[3] = {0, 0, 0};
   double drift = 0.0;
-  for (int variant = 0; variant < 2; ++variant) {
+  for (int variant = 0; variant < 3; ++variant) {
     HingedRotor r;
     buildHingedRotor(r, omega, 0.1);
     DynamicSolverOptions opt;
@@ -552,32 +556,44 @@ TEST(DynamicSolver, NodeCorotationWithJointsMatchesFullNewton) {
     opt.timeStep = 1.0 / 144.0;
     opt.residualTolerance = 1e-10;
     opt.incrementTolerance = 1e-10;
-    opt.modifiedNewton = variant == 1;
-    opt.corotateNodes = variant == 1;
+    opt.modifiedNewton = variant >= 1;
+    opt.corotateNodes = variant >= 1;
+    if (variant == 2) {
+      opt.predictor = DynamicPredictor::Extrapolated;
+      opt.corotationNode = 0;  // the hub (free, on the driven shaft joint)
+    }
     DynamicSolver solver(r.model, opt);
     for (int s = 0; s < 3 * 144; ++s) {
       const DynamicStepReport rep = solver.step();
       ASSERT_TRUE(rep.converged) << "variant " << variant << ": " << rep.failure;
       flap[variant].push_back(r.model.jointAngle(r.hinges[0]));
-      if (variant == 1) drift = std::max(drift, r.model.constraintViolation());
+      if (variant >= 1) drift = std::max(drift, r.model.constraintViolation());
     }
     iterations[variant] = solver.stats().iterations;
     matrices[variant] = solver.stats().jacobianEvaluations;
   }
   double worst = 0.0;
+  double worstExtrapolated = 0.0;
   double amplitude = 0.0;
   for (std::size_t i = 0; i < flap[0].size(); ++i) {
     worst = std::max(worst, std::abs(flap[1][i] - flap[0][i]));
+    worstExtrapolated = std::max(worstExtrapolated, std::abs(flap[2][i] - flap[0][i]));
     amplitude = std::max(amplitude, std::abs(flap[0][i]));
   }
-  std::printf("  hinged rotor, 3 revolutions: flap amplitude %.4f rad, node-co-rotated vs full Newton %.2e rad; "
-              "iterations %ld / %ld, matrices %ld / %ld; constraint violation %.2e\n",
-              amplitude, worst, iterations[0], iterations[1], matrices[0], matrices[1], drift);
+  std::printf("  hinged rotor, 3 revolutions: flap amplitude %.4f rad, node-co-rotated vs full Newton %.2e rad "
+              "(extrapolated in the hub's frame %.2e); iterations %ld / %ld / %ld, matrices %ld / %ld / %ld; "
+              "constraint violation %.2e\n",
+              amplitude, worst, worstExtrapolated, iterations[0], iterations[1], iterations[2], matrices[0],
+              matrices[1], matrices[2], drift);
   EXPECT_GT(amplitude, 1e-3);  // the blade does flap
   EXPECT_LT(worst, 1e-8);
+  EXPECT_LT(worstExtrapolated, 1e-8);
   EXPECT_LT(drift, 1e-10);
   EXPECT_LT(iterations[1], 5 * iterations[0] / 2) << "the kept matrix goes stale with the joints";
   EXPECT_LE(matrices[1], 5);
+  EXPECT_LE(matrices[2], 5);
+  // 1559 against 1896; with the hub's frame taken at t_n, 1850 (deterministic counts).
+  EXPECT_LT(10 * iterations[2], 9 * iterations[1]) << "the extrapolated predictor must turn with the free hub";
 }
 
 // Flap of a uniform rigid blade: nu^2 = 1 + 3 e / (2 (1 - e)) per rev^2.
