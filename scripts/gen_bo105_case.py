@@ -207,6 +207,9 @@ w("# decays (diagnosis: thrust peak-to-peak 1.1 kN in the third revolution, 0.5 
 w("# the 0.7/rev lag mode). A centre of mass 3 cm ahead also decays it; 3 cm aft flutters violently.")
 w(f"# Time step: one degree of azimuth ({g(DT)} s). Reference frames carry the collective ({g(math.degrees(REFERENCE_PITCH))} deg")
 w("# here); the pitch drivers prescribe the pitch relative to it.")
+w("# Solver: modified Newton with the kept matrix turned node by node (corotate_nodes) and the extrapolated")
+w("# predictor in the hub's frame (2.3 instead of 3.1 iterations a step on bo105_hover, the same tolerances:")
+w("# docs/PERFORMANCE.md, structure, session 6).")
 if FREE_SHAFT:
     w("# VARIANT --free-shaft (cases/bo105_governor.case): the hub turns on a FREE revolute (hub and drive-train")
     w(f"# inertia {g(HUB_INERTIA)} kg m^2, an estimate) loaded by the shaft torque of the governor server through")
@@ -290,7 +293,7 @@ if FREE_SHAFT:
     w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} }}")
 else:
     w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} steady_equilibrium: true }}")
-w('    solver { rho_inf: 0.6 modified_newton: true corotation_node: "hub" corotate_nodes: true }')
+w('    solver { rho_inf: 0.6 modified_newton: true corotation_node: "hub" corotate_nodes: true extrapolated_predictor: true }')
 strip = (RADIUS * (1 - ROOT_CUTOUT)) / STATIONS
 for k in range(BLADES):
     psi = 2 * math.pi * k / BLADES
