@@ -454,6 +454,16 @@ class MultibodyServer final : public runtime::Server {
     MultibodyBeam beam;   // beam sensors
   };
 
+  static bool nodeSensor(cf::MbSensor::Kind k) {
+    using K = cf::MbSensor;
+    return k == K::NODE_POSITION || k == K::NODE_VELOCITY || k == K::NODE_ROTATION || k == K::NODE_ANGULAR_VELOCITY;
+  }
+  static bool jointSensor(cf::MbSensor::Kind k) {
+    using K = cf::MbSensor;
+    return k == K::JOINT_ANGLE || k == K::JOINT_RATE || k == K::JOINT_FORCE || k == K::JOINT_MOMENT ||
+           k == K::JOINT_COORDINATE || k == K::JOINT_COORDINATE_RATE || k == K::JOINT_DRIVE_FORCE;
+  }
+
   ResolvedSensor resolveSensor(const cf::MbSensor& s) const {
     using K = cf::MbSensor;
     ResolvedSensor r;
@@ -462,24 +472,9 @@ class MultibodyServer final : public runtime::Server {
     r.frame_node = s.frame_node().empty() ? -1 : built_.nodes.at(s.frame_node());
     r.coordinate = static_cast<int>(s.coordinate());
     r.relative = s.relative();
-    switch (s.kind()) {
-      case K::NODE_POSITION:
-      case K::NODE_VELOCITY:
-      case K::NODE_ROTATION:
-      case K::NODE_ANGULAR_VELOCITY: r.node = built_.nodes.at(s.target()); break;
-      case K::JOINT_ANGLE:
-      case K::JOINT_RATE:
-      case K::JOINT_FORCE:
-      case K::JOINT_MOMENT:
-      case K::JOINT_COORDINATE:
-      case K::JOINT_COORDINATE_RATE:
-      case K::JOINT_DRIVE_FORCE:
-        r.joint = built_.joints[static_cast<std::size_t>(built_.joint_by_name.at(s.target()))].id;
-        break;
-      case K::BEAM_FORCE:
-      case K::BEAM_MOMENT: r.beam = built_.beams.at(s.target()); break;
-      default: break;
-    }
+    if (nodeSensor(s.kind())) r.node = built_.nodes.at(s.target());
+    if (jointSensor(s.kind())) r.joint = built_.joints[static_cast<std::size_t>(built_.joint_by_name.at(s.target()))].id;
+    if (s.kind() == K::BEAM_FORCE || s.kind() == K::BEAM_MOMENT) r.beam = built_.beams.at(s.target());
     return r;
   }
 
@@ -489,45 +484,33 @@ class MultibodyServer final : public runtime::Server {
     const Mat3 frame = s.frame_node < 0 ? Mat3::Identity() : m.state()[static_cast<std::size_t>(s.frame_node)].rotation;
     const auto inFrame = [&](const Vec3& v) { return (frame.transpose() * v)(c); };
     using K = cf::MbSensor;
-    switch (s.kind) {
-      case K::NODE_POSITION:
-      case K::NODE_VELOCITY:
-      case K::NODE_ROTATION:
-      case K::NODE_ANGULAR_VELOCITY: {
-        const auto n = static_cast<std::size_t>(s.node);
-        const structure::NodeState& q = m.state()[n];
-        if (s.kind == K::NODE_POSITION)
-          return inFrame(s.relative ? Vec3(q.position - m.referenceState()[n].position) : q.position);
-        if (s.kind == K::NODE_VELOCITY) return inFrame(m.velocities()[n].head<3>());
-        if (s.kind == K::NODE_ANGULAR_VELOCITY) return inFrame(m.velocities()[n].tail<3>());
-        return inFrame(structure::logMap(q.rotation * m.referenceState()[n].rotation.transpose()));
-      }
-      case K::JOINT_ANGLE:
-      case K::JOINT_RATE:
-      case K::JOINT_FORCE:
-      case K::JOINT_MOMENT:
-      case K::JOINT_COORDINATE:
-      case K::JOINT_COORDINATE_RATE:
-      case K::JOINT_DRIVE_FORCE: {
-        const int id = s.joint;
-        const int k = s.coordinate;
-        if (s.kind == K::JOINT_ANGLE) return m.jointAngle(id);
-        if (s.kind == K::JOINT_RATE) return m.jointCoordinateRate(id, 0);
-        if (s.kind == K::JOINT_COORDINATE) return m.jointCoordinate(id, k);
-        if (s.kind == K::JOINT_COORDINATE_RATE) return m.jointCoordinateRate(id, k);
-        if (s.kind == K::JOINT_DRIVE_FORCE) return m.jointDriveForce(id, k);
-        // The constraints' load on node_b: force, and moment about node_b (StructuralModel::jointForceOnB).
-        const Vec6 load = m.jointForceOnB(id);
-        return inFrame(s.kind == K::JOINT_FORCE ? Vec3(load.head<3>()) : Vec3(load.tail<3>()));
-      }
-      case K::BEAM_FORCE:
-      case K::BEAM_MOMENT: {
-        const int offset = s.kind == K::BEAM_FORCE ? 0 : 3;
-        if (s.beam.three_node) return sectional<3>(m.beams3()[static_cast<std::size_t>(s.beam.index)])(offset + c);
-        return sectional<2>(m.beams2()[static_cast<std::size_t>(s.beam.index)])(offset + c);
-      }
-      default: return 0.0;
+    if (nodeSensor(s.kind)) {
+      const auto n = static_cast<std::size_t>(s.node);
+      const structure::NodeState& q = m.state()[n];
+      if (s.kind == K::NODE_POSITION)
+        return inFrame(s.relative ? Vec3(q.position - m.referenceState()[n].position) : q.position);
+      if (s.kind == K::NODE_VELOCITY) return inFrame(m.velocities()[n].head<3>());
+      if (s.kind == K::NODE_ANGULAR_VELOCITY) return inFrame(m.velocities()[n].tail<3>());
+      return inFrame(structure::logMap(q.rotation * m.referenceState()[n].rotation.transpose()));
     }
+    if (jointSensor(s.kind)) {
+      const int id = s.joint;
+      const int k = s.coordinate;
+      if (s.kind == K::JOINT_ANGLE) return m.jointAngle(id);
+      if (s.kind == K::JOINT_RATE) return m.jointCoordinateRate(id, 0);
+      if (s.kind == K::JOINT_COORDINATE) return m.jointCoordinate(id, k);
+      if (s.kind == K::JOINT_COORDINATE_RATE) return m.jointCoordinateRate(id, k);
+      if (s.kind == K::JOINT_DRIVE_FORCE) return m.jointDriveForce(id, k);
+      // The constraints' load on node_b: force, and moment about node_b (StructuralModel::jointForceOnB).
+      const Vec6 load = m.jointForceOnB(id);
+      return inFrame(s.kind == K::JOINT_FORCE ? Vec3(load.head<3>()) : Vec3(load.tail<3>()));
+    }
+    if (s.kind == K::BEAM_FORCE || s.kind == K::BEAM_MOMENT) {
+      const int offset = s.kind == K::BEAM_FORCE ? 0 : 3;
+      if (s.beam.three_node) return sectional<3>(m.beams3()[static_cast<std::size_t>(s.beam.index)])(offset + c);
+      return sectional<2>(m.beams2()[static_cast<std::size_t>(s.beam.index)])(offset + c);
+    }
+    return 0.0;
   }
 
   template <int N>
