@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iterator>
@@ -29,6 +30,9 @@ namespace ld = protocol::loads;
 using structure::Mat3;
 using structure::Vec3;
 using structure::Vec6;
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 Vec3 vec(const cf::Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -143,6 +147,7 @@ class MultibodyServer final : public runtime::Server {
 
   void advance(const runtime::StepContext& ctx, const runtime::StepInputs& in, runtime::StepOutputs& out) override {
     structure::StructuralModel& m = *built_.model;
+    const auto t0 = Clock::now();
     applyLoads(in);
     for (auto& [coordinate, input] : joint_inputs_) {
       ActuatedAngle& ramp = *coordinate->ramp;
@@ -150,6 +155,7 @@ class MultibodyServer final : public runtime::Server {
     }
     for (const auto& [force, input] : force_inputs_)
       m.setJointSpringForce(force->element, force->scale * value(in, input) + force->offset);
+    const auto t1 = Clock::now();
     iterations_ = 0;
     for (int k = 0; k < substeps_; ++k) {
       const structure::DynamicStepReport rep = solver_->step();
@@ -164,8 +170,21 @@ class MultibodyServer final : public runtime::Server {
       fail(fmt::format("internal time {} s does not reach t_n+1 = {} s (the case's dt is {} s)", m.time(),
                        ctx.time + ctx.dt, options_dt_ * substeps_));
     m.setTime(ctx.time + ctx.dt);
-    write(out);
+    const auto t2 = Clock::now();
+    writeMarkers(out);
+    const auto t3 = Clock::now();
+    writeSensors(out);
+    const auto t4 = Clock::now();
+    profile_.steps += 1;
+    profile_.iterations += iterations_;
+    profile_.loadSeconds += seconds(t0, t1);
+    profile_.solveSeconds += seconds(t1, t2);
+    profile_.markerSeconds += seconds(t2, t3);
+    profile_.sensorSeconds += seconds(t3, t4);
+    profile_.solver = solver_->stats();
   }
+
+  const MultibodyProfile& profile() const { return profile_; }
 
   // At a step boundary: the model's carried state (nodal positions, rotations, velocities,
   // accelerations, multipliers, time, constraint scale, unwrapped joint coordinates, joint-spring
@@ -344,7 +363,13 @@ class MultibodyServer final : public runtime::Server {
       }
       bindings_.push_back(std::move(binding));
     }
+    nodalLoads_.assign(static_cast<std::size_t>(m.nodeCount()), Vec6::Zero());
+    for (const SurfaceBinding& b : bindings_)
+      for (const MarkerStation& st : b.stations) loadedNodes_.push_back(st.node);
+    std::sort(loadedNodes_.begin(), loadedNodes_.end());
+    loadedNodes_.erase(std::unique(loadedNodes_.begin(), loadedNodes_.end()), loadedNodes_.end());
     for (const auto& sensor : config_.sensors()) {
+      sensors_.push_back(resolveSensor(sensor));
       std::string where = sensor.frame_node().empty() ? "model frame" : "frame of node '" + sensor.frame_node() + "'";
       const char* axis = sensor.component() == 0 ? "x" : sensor.component() == 1 ? "y" : "z";
       const std::string kind = cf::MbSensor::Kind_Name(sensor.kind());
@@ -365,12 +390,14 @@ class MultibodyServer final : public runtime::Server {
   }
 
   // Coupled loads(n) on the nodes (dead, held over the step) plus the constant loads and the torques.
+  // The nodes that carry stations are fixed at binding (loadedNodes_, ascending) and the nodal sums
+  // live in a kept buffer: no allocation per step, the same sums in the same order as before.
   void applyLoads(const runtime::StepInputs& in) {
     structure::StructuralModel& m = *built_.model;
     m.clearLoads();
     for (const auto& l : built_.loads) m.addPointLoad(l);
-    std::vector<Vec6> nodal(static_cast<std::size_t>(m.nodeCount()), Vec6::Zero());
-    std::vector<bool> loaded(nodal.size(), false);
+    std::vector<Vec6>& nodal = nodalLoads_;
+    for (const int n : loadedNodes_) nodal[static_cast<std::size_t>(n)].setZero();
     for (const SurfaceBinding& b : bindings_) {
       const auto it = in.surfaces.find(b.surface);
       if (it == in.surfaces.end()) fail(fmt::format("no loads for surface '{}' at level {}", b.surface, in.level));
@@ -382,16 +409,22 @@ class MultibodyServer final : public runtime::Server {
         const structure::NodeState& node = m.state()[static_cast<std::size_t>(st.node)];
         const Vec3 point = node.position + node.rotation * st.offset;
         nodal[static_cast<std::size_t>(st.node)] += stationLoadOnNode(point, node.position, &it->second[k * ld::kStride]);
-        loaded[static_cast<std::size_t>(st.node)] = true;
       }
     }
-    for (std::size_t n = 0; n < nodal.size(); ++n)
-      if (loaded[n]) m.addPointLoad({static_cast<int>(n), nodal[n].head<3>(), nodal[n].tail<3>(), false});
+    for (const int n : loadedNodes_) {
+      const Vec6& f = nodal[static_cast<std::size_t>(n)];
+      m.addPointLoad({n, f.head<3>(), f.tail<3>(), false});
+    }
     for (const auto& [torque, input] : torque_inputs_)
       m.addPointLoad({torque->node, Vec3::Zero(), (torque->scale * value(in, input) + torque->offset) * torque->axis, true});
   }
 
   void write(runtime::StepOutputs& out) const {
+    writeMarkers(out);
+    writeSensors(out);
+  }
+
+  void writeMarkers(runtime::StepOutputs& out) const {
     const structure::StructuralModel& m = *built_.model;
     for (const SurfaceBinding& b : bindings_) {
       std::vector<double> data(b.stations.size() * kin::kStride);
@@ -401,59 +434,83 @@ class MultibodyServer final : public runtime::Server {
       }
       out.surfaces[b.surface] = std::move(data);
     }
+  }
+
+  void writeSensors(runtime::StepOutputs& out) const {
     out.sensors.clear();
-    for (const auto& s : config_.sensors()) out.sensors.push_back(sensor(s));
+    for (const ResolvedSensor& s : sensors_) out.sensors.push_back(sensor(s));
     out.sensors.push_back(iterations_);
   }
 
-  double sensor(const cf::MbSensor& s) const {
+  // A sensor with its names resolved to ids once, at binding (sensor() runs every step).
+  struct ResolvedSensor {
+    cf::MbSensor::Kind kind = cf::MbSensor::KIND_UNSET;
+    int component = 0;
+    int frame_node = -1;  // -1: model frame
+    int node = -1;        // node sensors
+    int joint = -1;       // joint sensors: the StructuralModel joint id
+    int coordinate = 0;
+    bool relative = false;
+    MultibodyBeam beam;   // beam sensors
+  };
+
+  static bool nodeSensor(cf::MbSensor::Kind k) {
+    using K = cf::MbSensor;
+    return k == K::NODE_POSITION || k == K::NODE_VELOCITY || k == K::NODE_ROTATION || k == K::NODE_ANGULAR_VELOCITY;
+  }
+  static bool jointSensor(cf::MbSensor::Kind k) {
+    using K = cf::MbSensor;
+    return k == K::JOINT_ANGLE || k == K::JOINT_RATE || k == K::JOINT_FORCE || k == K::JOINT_MOMENT ||
+           k == K::JOINT_COORDINATE || k == K::JOINT_COORDINATE_RATE || k == K::JOINT_DRIVE_FORCE;
+  }
+
+  ResolvedSensor resolveSensor(const cf::MbSensor& s) const {
+    using K = cf::MbSensor;
+    ResolvedSensor r;
+    r.kind = s.kind();
+    r.component = static_cast<int>(s.component());
+    r.frame_node = s.frame_node().empty() ? -1 : built_.nodes.at(s.frame_node());
+    r.coordinate = static_cast<int>(s.coordinate());
+    r.relative = s.relative();
+    if (nodeSensor(s.kind())) r.node = built_.nodes.at(s.target());
+    if (jointSensor(s.kind())) r.joint = built_.joints[static_cast<std::size_t>(built_.joint_by_name.at(s.target()))].id;
+    if (s.kind() == K::BEAM_FORCE || s.kind() == K::BEAM_MOMENT) r.beam = built_.beams.at(s.target());
+    return r;
+  }
+
+  double sensor(const ResolvedSensor& s) const {
     const structure::StructuralModel& m = *built_.model;
-    const auto c = static_cast<int>(s.component());
-    const Mat3 frame = s.frame_node().empty()
-                           ? Mat3::Identity()
-                           : m.state()[static_cast<std::size_t>(built_.nodes.at(s.frame_node()))].rotation;
+    const int c = s.component;
+    const Mat3 frame = s.frame_node < 0 ? Mat3::Identity() : m.state()[static_cast<std::size_t>(s.frame_node)].rotation;
     const auto inFrame = [&](const Vec3& v) { return (frame.transpose() * v)(c); };
     using K = cf::MbSensor;
-    switch (s.kind()) {
-      case K::NODE_POSITION:
-      case K::NODE_VELOCITY:
-      case K::NODE_ROTATION:
-      case K::NODE_ANGULAR_VELOCITY: {
-        const auto n = static_cast<std::size_t>(built_.nodes.at(s.target()));
-        const structure::NodeState& q = m.state()[n];
-        if (s.kind() == K::NODE_POSITION)
-          return inFrame(s.relative() ? Vec3(q.position - m.referenceState()[n].position) : q.position);
-        if (s.kind() == K::NODE_VELOCITY) return inFrame(m.velocities()[n].head<3>());
-        if (s.kind() == K::NODE_ANGULAR_VELOCITY) return inFrame(m.velocities()[n].tail<3>());
-        return inFrame(structure::logMap(q.rotation * m.referenceState()[n].rotation.transpose()));
-      }
-      case K::JOINT_ANGLE:
-      case K::JOINT_RATE:
-      case K::JOINT_FORCE:
-      case K::JOINT_MOMENT:
-      case K::JOINT_COORDINATE:
-      case K::JOINT_COORDINATE_RATE:
-      case K::JOINT_DRIVE_FORCE: {
-        const int id = built_.joints[static_cast<std::size_t>(built_.joint_by_name.at(s.target()))].id;
-        const int k = static_cast<int>(s.coordinate());
-        if (s.kind() == K::JOINT_ANGLE) return m.jointAngle(id);
-        if (s.kind() == K::JOINT_RATE) return m.jointCoordinateRate(id, 0);
-        if (s.kind() == K::JOINT_COORDINATE) return m.jointCoordinate(id, k);
-        if (s.kind() == K::JOINT_COORDINATE_RATE) return m.jointCoordinateRate(id, k);
-        if (s.kind() == K::JOINT_DRIVE_FORCE) return m.jointDriveForce(id, k);
-        // The constraints' load on node_b: force, and moment about node_b (StructuralModel::jointForceOnB).
-        const Vec6 load = m.jointForceOnB(id);
-        return inFrame(s.kind() == K::JOINT_FORCE ? Vec3(load.head<3>()) : Vec3(load.tail<3>()));
-      }
-      case K::BEAM_FORCE:
-      case K::BEAM_MOMENT: {
-        const MultibodyBeam& b = built_.beams.at(s.target());
-        const int offset = s.kind() == K::BEAM_FORCE ? 0 : 3;
-        if (b.three_node) return sectional<3>(m.beams3()[static_cast<std::size_t>(b.index)])(offset + c);
-        return sectional<2>(m.beams2()[static_cast<std::size_t>(b.index)])(offset + c);
-      }
-      default: return 0.0;
+    if (nodeSensor(s.kind)) {
+      const auto n = static_cast<std::size_t>(s.node);
+      const structure::NodeState& q = m.state()[n];
+      if (s.kind == K::NODE_POSITION)
+        return inFrame(s.relative ? Vec3(q.position - m.referenceState()[n].position) : q.position);
+      if (s.kind == K::NODE_VELOCITY) return inFrame(m.velocities()[n].head<3>());
+      if (s.kind == K::NODE_ANGULAR_VELOCITY) return inFrame(m.velocities()[n].tail<3>());
+      return inFrame(structure::logMap(q.rotation * m.referenceState()[n].rotation.transpose()));
     }
+    if (jointSensor(s.kind)) {
+      const int id = s.joint;
+      const int k = s.coordinate;
+      if (s.kind == K::JOINT_ANGLE) return m.jointAngle(id);
+      if (s.kind == K::JOINT_RATE) return m.jointCoordinateRate(id, 0);
+      if (s.kind == K::JOINT_COORDINATE) return m.jointCoordinate(id, k);
+      if (s.kind == K::JOINT_COORDINATE_RATE) return m.jointCoordinateRate(id, k);
+      if (s.kind == K::JOINT_DRIVE_FORCE) return m.jointDriveForce(id, k);
+      // The constraints' load on node_b: force, and moment about node_b (StructuralModel::jointForceOnB).
+      const Vec6 load = m.jointForceOnB(id);
+      return inFrame(s.kind == K::JOINT_FORCE ? Vec3(load.head<3>()) : Vec3(load.tail<3>()));
+    }
+    if (s.kind == K::BEAM_FORCE || s.kind == K::BEAM_MOMENT) {
+      const int offset = s.kind == K::BEAM_FORCE ? 0 : 3;
+      if (s.beam.three_node) return sectional<3>(m.beams3()[static_cast<std::size_t>(s.beam.index)])(offset + c);
+      return sectional<2>(m.beams2()[static_cast<std::size_t>(s.beam.index)])(offset + c);
+    }
+    return 0.0;
   }
 
   template <int N>
@@ -471,8 +528,12 @@ class MultibodyServer final : public runtime::Server {
   int substeps_ = 1;
   double options_dt_ = 0.0;  // s, substep
   int iterations_ = 0;
+  MultibodyProfile profile_;
   std::vector<SurfaceBinding> bindings_;
+  std::vector<int> loadedNodes_;   // nodes carrying stations, ascending
+  std::vector<Vec6> nodalLoads_;   // per node, the station loads' sum (applyLoads)
   std::vector<protocol::Channel> channels_;
+  std::vector<ResolvedSensor> sensors_;  // config_.sensors(), resolved
   std::vector<std::pair<ActuatedCoordinate*, Input>> joint_inputs_;
   std::vector<std::pair<const MultibodyTorque*, Input>> torque_inputs_;
   std::vector<std::pair<const MultibodyJointForce*, Input>> force_inputs_;
@@ -489,6 +550,11 @@ std::vector<protocol::Channel> multibodyChannels(const cf::Participant& p) {
 
 std::unique_ptr<runtime::Server> makeMultibody(const cf::Case& c, const cf::Participant& p) {
   return std::make_unique<MultibodyServer>(c, p);
+}
+
+std::optional<MultibodyProfile> multibodyProfile(const runtime::Server& server) {
+  if (const auto* m = dynamic_cast<const MultibodyServer*>(&server)) return m->profile();
+  return std::nullopt;
 }
 
 }  // namespace swashplate::adapters

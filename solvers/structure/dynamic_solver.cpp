@@ -197,9 +197,14 @@ void DynamicSolver::solveCorotated() {
     return;
   }
   std::fill(corotations_.begin(), corotations_.end(), q);
-  // The joints' multipliers stay here: turned with the hub, the shipped BO105 case converged in
-  // 3.2 instead of 9.5 iterations but to a tip flap 2.5e-6 off the node-by-node and unturned
-  // answers (which agree to 3e-8), not yet understood.
+  // The joints' multipliers stay here. Turned with the hub, the shipped BO105 case converged in
+  // 3.2 instead of 9.5 iterations, to a final tip flap 4.4e-7 m (1.3e-6 m over the run) off full
+  // Newton at tolerances 1e-12, against 9e-9 for the node-by-node mode and 1e-10 unturned. Not an
+  // inconsistency (session 6, docs/PERFORMANCE.md): every step meets the tolerances (the true
+  // remaining error, a fresh Newton increment at each accepted state, stays below 5.5e-9) and the
+  // difference vanishes with them (2e-8 at 1e-10, 1e-9 at 1e-12); the hub-turned stale matrix
+  // leaves its per-step error in the blades' own flap and pitch always on one side, so it adds up
+  // over the run. The node-by-node mode is the one to turn multipliers with.
   solveTurned(false);
 }
 
@@ -284,9 +289,19 @@ DynamicSolver::Attempt DynamicSolver::attempt(double h) {
   const double c3 = alphaM_ / (1.0 - alphaM_);
   const bool extrapolate = !energyScheme() && options_.predictor == DynamicPredictor::Extrapolated;
   if (extrapolate && historyStep_ != h) historyCount_ = 0;
-  // Frames at t_n and t_n+1 (setTime has moved a prescribed corotationNode to t_n+1).
+  // Frames at t_n and t_n+1. setTime has moved a prescribed corotationNode to t_n+1; a free one (a
+  // hub on a driven shaft joint, as in the shipped BO105 cases) is still at t_n here, so its frame at
+  // t_n+1 is its own constant-acceleration prediction (exact for a steady spin). Taking it at t_n
+  // left the blades' centripetal accelerations unturned: on the shipped BO105 the first residual
+  // kept ~600 N along the blades' lag direction and the extrapolated predictor gained nothing.
   const Mat3 frame0 = predictorFrame(qSaved_);
-  const Mat3 frame1 = predictorFrame(q);
+  Mat3 frame1 = predictorFrame(q);
+  if (extrapolate && options_.corotationNode >= 0 && !model_.isPrescribed(options_.corotationNode)) {
+    const auto i = static_cast<std::size_t>(options_.corotationNode);
+    const Vec3 a1 = (c1 * vdotSaved_[i] + c2 * vdotSaved_[i] - c3 * aSaved_[i]).tail<3>();
+    const Vec3 dPsi = h * vSaved_[i].tail<3>() + h * h * (0.5 - beta_) * aSaved_[i].tail<3>() + h * h * beta_ * a1;
+    frame1 = expMap(dPsi) * qSaved_[i].rotation;
+  }
   for (const int n : freeNodes_) {
     const auto i = static_cast<std::size_t>(n);
     if (energyScheme()) {
