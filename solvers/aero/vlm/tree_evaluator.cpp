@@ -273,14 +273,11 @@ void shiftAddMoments(const Cell& child, Cell& parent) {
 // coefficients. 108 doubles per cell: centre 3, A 3 x 24, antisymmetric B 3 x 11.
 constexpr int kFarCoefs = 108;
 struct alignas(32) FarCoefs {
-  double c[kFarCoefs];
+  float c[kFarCoefs];  // single precision (farFieldAvx2); c[0..2] unused (the centre is the Cell's)
 };
 
 void farCoefficients(const Cell& c, FarCoefs& f) {
-  double* o = f.c;
-  o[0] = c.x;
-  o[1] = c.y;
-  o[2] = c.z;
+  double o[kFarCoefs] = {};
   // Distinct index pairs (xx, yy, zz, xy, xz, yz) and triples, with their multiplicities.
   static constexpr int kPair[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
   static constexpr double kPairMult[6] = {1, 1, 1, 2, 2, 2};
@@ -312,84 +309,103 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
       b[5 + q] = 7.5 * k * kPairMult[q] * (c.m3[na][ia][j][l] - c.m3[nb][ib][j][l]);
     }
   }
+  for (int q = 0; q < kFarCoefs; ++q) f.c[q] = static_cast<float>(o[q]);
 }
 
-[[gnu::target("avx2,fma")]] inline __m256d broadcastAvx2(const double* c, int q) { return _mm256_broadcast_sd(c + q); }
+[[gnu::target("avx2,fma")]] inline __m256 broadcastAvx2(const float* c, int q) { return _mm256_broadcast_ss(c + q); }
 
 // acc + sum over t < n of c[q + t] v[t].
-[[gnu::target("avx2,fma")]] inline __m256d dotAvx2(const double* c, int q, const __m256d* v, int n, __m256d acc) {
-  for (int t = 0; t < n; ++t) acc = _mm256_fmadd_pd(broadcastAvx2(c, q + t), v[t], acc);
+[[gnu::target("avx2,fma")]] inline __m256 dotAvx2(const float* c, int q, const __m256* v, int n, __m256 acc) {
+  for (int t = 0; t < n; ++t) acc = _mm256_fmadd_ps(broadcastAvx2(c, q + t), v[t], acc);
   return acc;
 }
 
-// Adds the far field of `count` cells (coefficients f[far[0..count)]) at n targets, 4 per AVX2
-// register (the last block padded by repeating the last target). Cells outer, so that a cell's
+// Adds the far field of `count` cells (coefficients f[far[0..count)], centres in cells) at n
+// targets, 8 per AVX2 register in single precision (the last block padded by repeating the last
+// target). Single precision is far below the error bound: the cell and target positions enter
+// relative to the targets' first point (x0), so R = x - X keeps ~1e-7 of its length, 1/r is
+// rsqrt refined by one Newton step (~1e-7), each cell's contribution is at most the largest speed
+// and keeps ~1e-6 of itself, and the sums go into double every kFlush cells (docs/PERFORMANCE.md,
+// session 6: max error unchanged to 2 digits on the rotor wake). Cells outer, so that a cell's
 // coefficients are read from L2 once and broadcast from L1 for every block.
-[[gnu::target("avx2,fma")]] void farFieldAvx2(const FarCoefs* f, const std::uint32_t* far, std::size_t count,
-                                               const double* px, const double* py, const double* pz, std::size_t n,
-                                               double* ux, double* uy, double* uz) {
-  constexpr std::size_t kMaxBlocks = 64;
-  alignas(32) double bx[4 * kMaxBlocks], by[4 * kMaxBlocks], bz[4 * kMaxBlocks];
-  alignas(32) double ox[4 * kMaxBlocks], oy[4 * kMaxBlocks], oz[4 * kMaxBlocks];  // zeroed per chunk below
-  for (std::size_t i0 = 0; i0 < n; i0 += 4 * kMaxBlocks) {
-    const std::size_t m = std::min(n - i0, 4 * kMaxBlocks);
-    const std::size_t padded = (m + 3) & ~std::size_t{3};
+[[gnu::target("avx2,fma")]] void farFieldAvx2(const Cell* cells, const FarCoefs* f, const std::uint32_t* far,
+                                               std::size_t count, const double* px, const double* py,
+                                               const double* pz, std::size_t n, double* ux, double* uy, double* uz) {
+  constexpr std::size_t kMaxBlocks = 32, kLanes = 8, kFlush = 32;
+  alignas(32) float bx[kLanes * kMaxBlocks], by[kLanes * kMaxBlocks], bz[kLanes * kMaxBlocks];
+  alignas(32) float ox[kLanes * kMaxBlocks], oy[kLanes * kMaxBlocks], oz[kLanes * kMaxBlocks];
+  if (n == 0 || count == 0) return;
+  const double x0 = px[0], y0 = py[0], z0 = pz[0];
+  for (std::size_t i0 = 0; i0 < n; i0 += kLanes * kMaxBlocks) {
+    const std::size_t m = std::min(n - i0, kLanes * kMaxBlocks);
+    const std::size_t padded = (m + kLanes - 1) & ~(kLanes - 1);
     for (std::size_t l = 0; l < padded; ++l) {
       const std::size_t i = i0 + std::min(l, m - 1);
-      bx[l] = px[i];
-      by[l] = py[i];
-      bz[l] = pz[i];
-      ox[l] = oy[l] = oz[l] = 0.0;
+      bx[l] = static_cast<float>(px[i] - x0);
+      by[l] = static_cast<float>(py[i] - y0);
+      bz[l] = static_cast<float>(pz[i] - z0);
     }
-    for (std::size_t ci = 0; ci < count; ++ci) {
-      const double* c = f[far[ci]].c;
-      for (std::size_t l = 0; l < padded; l += 4) {
-        const __m256d rx = _mm256_sub_pd(_mm256_load_pd(bx + l), broadcastAvx2(c, 0));
-        const __m256d ry = _mm256_sub_pd(_mm256_load_pd(by + l), broadcastAvx2(c, 1));
-        const __m256d rz = _mm256_sub_pd(_mm256_load_pd(bz + l), broadcastAvx2(c, 2));
-        const __m256d r2 = _mm256_fmadd_pd(rz, rz, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rx, rx)));
-        const __m256d ir2 = _mm256_div_pd(_mm256_set1_pd(1.0), r2);
-        const __m256d ir3 = _mm256_mul_pd(ir2, _mm256_sqrt_pd(ir2));
-        const __m256d xx = _mm256_mul_pd(rx, rx), yy = _mm256_mul_pd(ry, ry), zz = _mm256_mul_pd(rz, rz);
-        const __m256d xy = _mm256_mul_pd(rx, ry), xz = _mm256_mul_pd(rx, rz), yz = _mm256_mul_pd(ry, rz);
-        const __m256d r3[3] = {rx, ry, rz};
-        const __m256d rr[6] = {xx, yy, zz, xy, xz, yz};
-        const __m256d rrr[10] = {_mm256_mul_pd(xx, rx), _mm256_mul_pd(yy, ry), _mm256_mul_pd(zz, rz),
-                                 _mm256_mul_pd(xx, ry), _mm256_mul_pd(xx, rz), _mm256_mul_pd(yy, rx),
-                                 _mm256_mul_pd(yy, rz), _mm256_mul_pd(zz, rx), _mm256_mul_pd(zz, ry),
-                                 _mm256_mul_pd(xy, rz)};
-        __m256d A[3], B[3];
-        // The polynomial dots do not depend on 1/r^2 and run as short independent chains (at most 5
-        // dependent FMAs) beside the divide and square root; only the Horner steps in 1/r^2 are
-        // serial. One long chain per output was latency-bound (measured 1.5x slower).
-        for (int nn = 0; nn < 3; ++nn) {
-          const int q = 3 + 24 * nn;
-          const __m256d z = _mm256_setzero_pd();
-          const __m256d d3 = _mm256_add_pd(dotAvx2(c, q + 14, rrr, 5, z), dotAvx2(c, q + 19, rrr + 5, 5, z));
-          const __m256d d2 = _mm256_add_pd(dotAvx2(c, q + 5, r3, 3, dotAvx2(c, q + 8, rr, 2, z)),
-                                           dotAvx2(c, q + 10, rr + 2, 4, z));
-          const __m256d d1 = dotAvx2(c, q + 2, r3, 3, broadcastAvx2(c, q + 1));
-          const __m256d g = _mm256_fmadd_pd(d3, ir2, d2);
-          const __m256d be = _mm256_fmadd_pd(g, ir2, d1);
-          A[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(be, ir2, broadcastAvx2(c, q)));
-          const int p = 75 + 11 * nn;
-          const __m256d e = _mm256_add_pd(dotAvx2(c, p + 5, rr, 3, z), dotAvx2(c, p + 8, rr + 3, 3, z));
-          const __m256d h1 = dotAvx2(c, p + 2, r3, 3, broadcastAvx2(c, p + 1));
-          const __m256d h = _mm256_fmadd_pd(e, ir2, h1);
-          B[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(h, ir2, broadcastAvx2(c, p)));
+    for (std::size_t c0 = 0; c0 < count; c0 += kFlush) {
+      for (std::size_t l = 0; l < padded; ++l) ox[l] = oy[l] = oz[l] = 0.0f;
+      const std::size_t c1 = std::min(count, c0 + kFlush);
+      for (std::size_t ci = c0; ci < c1; ++ci) {
+        const Cell& cell = cells[far[ci]];
+        const float* c = f[far[ci]].c;
+        const __m256 cx = _mm256_set1_ps(static_cast<float>(cell.x - x0));
+        const __m256 cy = _mm256_set1_ps(static_cast<float>(cell.y - y0));
+        const __m256 cz = _mm256_set1_ps(static_cast<float>(cell.z - z0));
+        for (std::size_t l = 0; l < padded; l += kLanes) {
+          const __m256 rx = _mm256_sub_ps(_mm256_load_ps(bx + l), cx);
+          const __m256 ry = _mm256_sub_ps(_mm256_load_ps(by + l), cy);
+          const __m256 rz = _mm256_sub_ps(_mm256_load_ps(bz + l), cz);
+          const __m256 r2 = _mm256_fmadd_ps(rz, rz, _mm256_fmadd_ps(ry, ry, _mm256_mul_ps(rx, rx)));
+          // 1/r: rsqrt (12 bits) and one Newton step, y (1.5 - 0.5 r2 y^2).
+          const __m256 y = _mm256_rsqrt_ps(r2);
+          const __m256 hy = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), r2), y);
+          const __m256 ir = _mm256_mul_ps(y, _mm256_fnmadd_ps(hy, y, _mm256_set1_ps(1.5f)));
+          const __m256 ir2 = _mm256_mul_ps(ir, ir);
+          const __m256 ir3 = _mm256_mul_ps(ir2, ir);
+          const __m256 xx = _mm256_mul_ps(rx, rx), yy = _mm256_mul_ps(ry, ry), zz = _mm256_mul_ps(rz, rz);
+          const __m256 xy = _mm256_mul_ps(rx, ry), xz = _mm256_mul_ps(rx, rz), yz = _mm256_mul_ps(ry, rz);
+          const __m256 r3[3] = {rx, ry, rz};
+          const __m256 rr[6] = {xx, yy, zz, xy, xz, yz};
+          const __m256 rrr[10] = {_mm256_mul_ps(xx, rx), _mm256_mul_ps(yy, ry), _mm256_mul_ps(zz, rz),
+                                  _mm256_mul_ps(xx, ry), _mm256_mul_ps(xx, rz), _mm256_mul_ps(yy, rx),
+                                  _mm256_mul_ps(yy, rz), _mm256_mul_ps(zz, rx), _mm256_mul_ps(zz, ry),
+                                  _mm256_mul_ps(xy, rz)};
+          __m256 A[3], B[3];
+          // The polynomial dots do not depend on 1/r and run as short independent chains (at most 5
+          // dependent FMAs) beside the reciprocal square root; only the Horner steps in 1/r^2 are
+          // serial. One long chain per output was latency-bound (measured 1.5x slower).
+          for (int nn = 0; nn < 3; ++nn) {
+            const int q = 3 + 24 * nn;
+            const __m256 z = _mm256_setzero_ps();
+            const __m256 d3 = _mm256_add_ps(dotAvx2(c, q + 14, rrr, 5, z), dotAvx2(c, q + 19, rrr + 5, 5, z));
+            const __m256 d2 = _mm256_add_ps(dotAvx2(c, q + 5, r3, 3, dotAvx2(c, q + 8, rr, 2, z)),
+                                            dotAvx2(c, q + 10, rr + 2, 4, z));
+            const __m256 d1 = dotAvx2(c, q + 2, r3, 3, broadcastAvx2(c, q + 1));
+            const __m256 g = _mm256_fmadd_ps(d3, ir2, d2);
+            const __m256 be = _mm256_fmadd_ps(g, ir2, d1);
+            A[nn] = _mm256_mul_ps(ir3, _mm256_fmadd_ps(be, ir2, broadcastAvx2(c, q)));
+            const int p = 75 + 11 * nn;
+            const __m256 e = _mm256_add_ps(dotAvx2(c, p + 5, rr, 3, z), dotAvx2(c, p + 8, rr + 3, 3, z));
+            const __m256 h1 = dotAvx2(c, p + 2, r3, 3, broadcastAvx2(c, p + 1));
+            const __m256 h = _mm256_fmadd_ps(e, ir2, h1);
+            B[nn] = _mm256_mul_ps(ir3, _mm256_fmadd_ps(h, ir2, broadcastAvx2(c, p)));
+          }
+          const __m256 vx = _mm256_add_ps(_mm256_fmsub_ps(ry, A[2], _mm256_mul_ps(rz, A[1])), B[0]);
+          const __m256 vy = _mm256_add_ps(_mm256_fmsub_ps(rz, A[0], _mm256_mul_ps(rx, A[2])), B[1]);
+          const __m256 vz = _mm256_add_ps(_mm256_fmsub_ps(rx, A[1], _mm256_mul_ps(ry, A[0])), B[2]);
+          _mm256_store_ps(ox + l, _mm256_add_ps(_mm256_load_ps(ox + l), vx));
+          _mm256_store_ps(oy + l, _mm256_add_ps(_mm256_load_ps(oy + l), vy));
+          _mm256_store_ps(oz + l, _mm256_add_ps(_mm256_load_ps(oz + l), vz));
         }
-        const __m256d vx = _mm256_add_pd(_mm256_fmsub_pd(ry, A[2], _mm256_mul_pd(rz, A[1])), B[0]);
-        const __m256d vy = _mm256_add_pd(_mm256_fmsub_pd(rz, A[0], _mm256_mul_pd(rx, A[2])), B[1]);
-        const __m256d vz = _mm256_add_pd(_mm256_fmsub_pd(rx, A[1], _mm256_mul_pd(ry, A[0])), B[2]);
-        _mm256_store_pd(ox + l, _mm256_add_pd(_mm256_load_pd(ox + l), vx));
-        _mm256_store_pd(oy + l, _mm256_add_pd(_mm256_load_pd(oy + l), vy));
-        _mm256_store_pd(oz + l, _mm256_add_pd(_mm256_load_pd(oz + l), vz));
       }
-    }
-    for (std::size_t l = 0; l < m; ++l) {
-      ux[i0 + l] += ox[l];
-      uy[i0 + l] += oy[l];
-      uz[i0 + l] += oz[l];
+      for (std::size_t l = 0; l < m; ++l) {
+        ux[i0 + l] += static_cast<double>(ox[l]);
+        uy[i0 + l] += static_cast<double>(oy[l]);
+        uz[i0 + l] += static_cast<double>(oz[l]);
+      }
     }
   }
 }
@@ -654,8 +670,8 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       // Far field of the cells in `list` at targets [k0, k0 + m) of the group.
       auto addFar = [&](const std::vector<std::uint32_t>& list, std::size_t k0, std::size_t m) {
         if (vector_far) {
-          farFieldAvx2(coefs.data(), list.data(), list.size(), gp.x.data() + k0, gp.y.data() + k0, gp.z.data() + k0,
-                       m, gu.x.data() + k0, gu.y.data() + k0, gu.z.data() + k0);
+          farFieldAvx2(cells.data(), coefs.data(), list.data(), list.size(), gp.x.data() + k0, gp.y.data() + k0,
+                       gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0, gu.z.data() + k0);
           return;
         }
         for (std::size_t k = k0; k < k0 + m; ++k) {

@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "solvers/aero/vlm/bench/peak_kernels.hpp"
@@ -78,7 +79,13 @@ class CountingEvaluator final : public swashplate::vlm::VelocityEvaluator {
     const auto t0 = Clock::now();
     inner_->evaluate(segments, targets, model, out);
     evaluate_seconds += seconds(t0, Clock::now());
+    if (capture != nullptr && targets.size() >= 1024) {
+      capture->first = segments;
+      capture->second = targets;
+    }
   }
+  // Non-null: the inputs of the last evaluation with at least 1024 targets (a wake-node call).
+  std::pair<SegmentSoA, PointSoA>* capture = nullptr;
   mutable double interactions = 0.0;
   mutable double evaluate_seconds = 0.0;  // wall time inside evaluate
   const swashplate::vlm::VelocityEvaluator* inner_;
@@ -88,7 +95,8 @@ class CountingEvaluator final : public swashplate::vlm::VelocityEvaluator {
 // tree with the sampled error check on, whose result lands in *check_error.
 double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvaluator* tree,
                               const swashplate::vlm::TreeEvaluator* check, double* thrust, double* interactions,
-                              double* check_error, double* cpu_seconds) {
+                              double* check_error, double* cpu_seconds,
+                              std::pair<SegmentSoA, PointSoA>* capture = nullptr) {
   using namespace swashplate::vlm;
   const int nb = 3, ns = 14;
   const double r_tip = 4.91, r_hub = 0.5, chord = 0.27, omega = 9.781;
@@ -112,6 +120,7 @@ double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvalua
   UvlmSolver solver(blades, opt);
   const DirectEvaluator direct(threads);
   CountingEvaluator counter(tree != nullptr ? tree : &direct);
+  counter.capture = capture;
   solver.setEvaluator(&counter);
   const Eigen::Vector3d wind(0.0, 0.0, -8.0);
   auto kin = [&](int n) {
@@ -251,13 +260,69 @@ void treeSweep() {
   }
 }
 
+
+// The tree's settings on the reference rotor's own free wake (the wake-node evaluation of the
+// last step of a tree run of ref-rotor, about 1.3e4 segments and 6.5e3 targets): error against the
+// direct sum over every target, work, and the time of one evaluation on 1 and 2 threads (best of 5).
+void rotorSweep() {
+  using namespace swashplate::vlm;
+  std::pair<SegmentSoA, PointSoA> wake;
+  {
+    TreeOptions o;
+    o.threads = 2;
+    const TreeEvaluator t(o);
+    double thrust = 0.0, inter = 0.0, err = 0.0, cpu = 0.0;
+    olafRotorSecondsPerRev(2, &t, nullptr, &thrust, &inter, &err, &cpu, &wake);
+  }
+  const SegmentSoA& s = wake.first;
+  const PointSoA& p = wake.second;
+  PointSoA direct, tree;
+  inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 2);
+  auto best = [&](auto&& run) {
+    double b = 1e30;
+    for (int rep = 0; rep < 5; ++rep) {
+      const auto t0 = Clock::now();
+      run();
+      b = std::min(b, seconds(t0, Clock::now()));
+    }
+    return b;
+  };
+  const double d1 = best([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 1); });
+  const double d2 = best([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 2); });
+  std::printf("rotor sweep: %zu segments, %zu targets (the rotor's last wake-node call), direct %.4f s (1 thread) "
+              "%.4f s (2 threads)\n", s.size(), p.size(), d1, d2);
+  const TreeOptions defaults;
+  struct Setting {
+    double theta;
+    int leaf_segments, leaf_targets;
+  };
+  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.27, 16, 64}, {0.27, 32, 32}};
+  for (const Setting& g : settings) {
+    TreeOptions o;
+    o.theta = g.theta;
+    o.leaf_segments = g.leaf_segments;
+    o.leaf_targets = g.leaf_targets;
+    o.threads = 1;
+    const TreeEvaluator t1(o);
+    o.threads = 2;
+    const TreeEvaluator t2(o);
+    const double s1 = best([&] { t1.evaluate(s, p, CoreModel::kVatistas, tree); });
+    const double s2 = best([&] { t2.evaluate(s, p, CoreModel::kVatistas, tree); });
+    const double e = checkAgainstDirect(s, p, CoreModel::kVatistas, tree, p.size(), 2).max_rel_error;
+    std::printf("theta %.3f leaves %2d/%2d: max rel error %.3g, near %.3g, far %.3g, %.4f s (1 thread) %.4f s "
+                "(2 threads, scaling %.2f), tree/direct %.3f (2 threads)\n",
+                g.theta, g.leaf_segments, g.leaf_targets, e, t2.lastNearInteractions(), t2.lastFarInteractions(), s1,
+                s2, s1 / s2, s2 / d2);
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace swashplate::vlm;
   // Line-buffered: the tree rows at 1e6 take minutes, and the lines before them should be visible.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "rotor-tree", "tree", "sweep"};
+  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "rotor-tree", "rotor-sweep", "tree",
+                                               "sweep"};
   std::set<std::string> parts = {"kernel", "ref-rotor", "tree"};
   bool skip_1e6 = false;
   for (int i = 1; i < argc; ++i) {
@@ -268,14 +333,14 @@ int main(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string part; std::getline(list, part, ',');) {
         if (parts_known.count(part) == 0) {
-          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, rotor-tree, tree, sweep)\n",
+          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, rotor-tree, rotor-sweep, tree, sweep)\n",
                        argv[i], part.c_str());
           return 2;
         }
         parts.insert(part);
       }
     } else {
-      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,rotor-tree,tree,sweep] "
+      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,rotor-tree,rotor-sweep,tree,sweep] "
                            "[--skip-1e6])\n", argv[i]);
       return 2;
     }
@@ -283,6 +348,7 @@ int main(int argc, char** argv) {
   const bool run_kernel = parts.count("kernel") > 0, run_rotor = parts.count("ref-rotor") > 0,
              run_tree = parts.count("tree") > 0, run_rotor_tree_only = !run_rotor && parts.count("rotor-tree") > 0;
   if (parts.count("sweep") > 0) treeSweep();
+  if (parts.count("rotor-sweep") > 0) rotorSweep();
   double scalar = 0.0, simd1 = 0.0, simd2 = 0.0, node1 = 0.0, peak1 = 0.0;
   if (run_kernel) {
     std::mt19937 rng(42);
