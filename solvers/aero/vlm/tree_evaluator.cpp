@@ -314,9 +314,14 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
 
 [[gnu::target("avx2,fma")]] inline __m256 broadcastAvx2(const float* c, int q) { return _mm256_broadcast_ss(c + q); }
 
-// acc + sum over t < n of c[q + t] v[t].
-[[gnu::target("avx2,fma")]] inline __m256 dotAvx2(const float* c, int q, const __m256* v, int n, __m256 acc) {
-  for (int t = 0; t < n; ++t) acc = _mm256_fmadd_ps(broadcastAvx2(c, q + t), v[t], acc);
+// acc + sum over t < N of c[q + t] v[t]. N is a template argument so that the loop unrolls and
+// v stays in registers: with a run-time count GCC kept the loops and spilled v to the stack
+// (the far field ran at a third of its FMA rate, session 6).
+template <int N>
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline __m256 dotAvx2(const float* c, int q, const __m256* v,
+                                                                      __m256 acc) {
+#pragma GCC unroll 16
+  for (int t = 0; t < N; ++t) acc = _mm256_fmadd_ps(broadcastAvx2(c, q + t), v[t], acc);
   return acc;
 }
 
@@ -377,19 +382,20 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
           // The polynomial dots do not depend on 1/r and run as short independent chains (at most 5
           // dependent FMAs) beside the reciprocal square root; only the Horner steps in 1/r^2 are
           // serial. One long chain per output was latency-bound (measured 1.5x slower).
+#pragma GCC unroll 3
           for (int nn = 0; nn < 3; ++nn) {
             const int q = 3 + 24 * nn;
             const __m256 z = _mm256_setzero_ps();
-            const __m256 d3 = _mm256_add_ps(dotAvx2(c, q + 14, rrr, 5, z), dotAvx2(c, q + 19, rrr + 5, 5, z));
-            const __m256 d2 = _mm256_add_ps(dotAvx2(c, q + 5, r3, 3, dotAvx2(c, q + 8, rr, 2, z)),
-                                            dotAvx2(c, q + 10, rr + 2, 4, z));
-            const __m256 d1 = dotAvx2(c, q + 2, r3, 3, broadcastAvx2(c, q + 1));
+            const __m256 d3 = _mm256_add_ps(dotAvx2<5>(c, q + 14, rrr, z), dotAvx2<5>(c, q + 19, rrr + 5, z));
+            const __m256 d2 = _mm256_add_ps(dotAvx2<3>(c, q + 5, r3, dotAvx2<2>(c, q + 8, rr, z)),
+                                            dotAvx2<4>(c, q + 10, rr + 2, z));
+            const __m256 d1 = dotAvx2<3>(c, q + 2, r3, broadcastAvx2(c, q + 1));
             const __m256 g = _mm256_fmadd_ps(d3, ir2, d2);
             const __m256 be = _mm256_fmadd_ps(g, ir2, d1);
             A[nn] = _mm256_mul_ps(ir3, _mm256_fmadd_ps(be, ir2, broadcastAvx2(c, q)));
             const int p = 75 + 11 * nn;
-            const __m256 e = _mm256_add_ps(dotAvx2(c, p + 5, rr, 3, z), dotAvx2(c, p + 8, rr + 3, 3, z));
-            const __m256 h1 = dotAvx2(c, p + 2, r3, 3, broadcastAvx2(c, p + 1));
+            const __m256 e = _mm256_add_ps(dotAvx2<3>(c, p + 5, rr, z), dotAvx2<3>(c, p + 8, rr + 3, z));
+            const __m256 h1 = dotAvx2<3>(c, p + 2, r3, broadcastAvx2(c, p + 1));
             const __m256 h = _mm256_fmadd_ps(e, ir2, h1);
             B[nn] = _mm256_mul_ps(ir3, _mm256_fmadd_ps(h, ir2, broadcastAvx2(c, p)));
           }
@@ -462,27 +468,172 @@ inline void appendRange(std::vector<std::uint32_t>& ranges, std::uint32_t begin,
   }
 }
 
+// The near field in single precision (Vatistas core). Every leaf's segments are stored relative to
+// the leaf's centre, and each block of targets enters relative to that centre too, so that
+// r1 = p - a keeps ~1e-7 of its length (absolute coordinates would lose 1e-6 m, a sizeable part
+// of a core of a few centimetres). Both end points are stored, rounded the same way as the
+// targets, so that a target on an end point (a wake node on its own segments) has r1 or r2
+// exactly 0, as in double: r2 = r1 - r0 left ~1e-7 m, and inside a core the velocity grows with
+// that distance (2.6e-5 of the largest speed on a helix filament with groups of 8 targets, 1.5e-4
+// with groups of 64; test SinglePrecisionNearFieldKeepsNodesOnTheirSegments). Per segment also
+// r0 = b - a, (rc^2 |r0|^2)^2 and Gamma/(4 pi); the kernel is biot_savart_simd.cpp's in float.
+struct NearFloat {
+  std::vector<float> ax, ay, az, bx, by, bz, r0x, r0y, r0z, core, g;
+  void resize(std::size_t n) {
+    for (auto* v : {&ax, &ay, &az, &bx, &by, &bz, &r0x, &r0y, &r0z, &core, &g}) v->resize(n);
+  }
+  // Segments [begin, end) of s (tree order) relative to (ox, oy, oz).
+  void fill(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, double ox, double oy, double oz) {
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const double r0[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
+      const double t = s.core2[k] * (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]);
+      ax[k] = static_cast<float>(s.x1[k] - ox);
+      ay[k] = static_cast<float>(s.y1[k] - oy);
+      az[k] = static_cast<float>(s.z1[k] - oz);
+      bx[k] = static_cast<float>(s.x2[k] - ox);
+      by[k] = static_cast<float>(s.y2[k] - oy);
+      bz[k] = static_cast<float>(s.z2[k] - oz);
+      r0x[k] = static_cast<float>(r0[0]);
+      r0y[k] = static_cast<float>(r0[1]);
+      r0z[k] = static_cast<float>(r0[2]);
+      core[k] = static_cast<float>(t * t);
+      g[k] = static_cast<float>(s.gamma[k] * kInvFourPi);
+    }
+  }
+};
+
+// Single precision is safe for these segments: cores whose (rc^2 |r0|^2)^2 stays a normal float,
+// segments shorter than 1e3 m and coordinates below 1e5 m (the kernel's products then stay far
+// from overflow and underflow). Otherwise the tree's near field runs in double.
+bool nearFloatSafe(const SegmentSoA& s) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double l[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
+    const double l2 = l[0] * l[0] + l[1] * l[1] + l[2] * l[2];
+    const double t = s.core2[k] * l2;
+    const double x = std::max({std::abs(s.x1[k]), std::abs(s.y1[k]), std::abs(s.z1[k]), std::abs(s.x2[k]),
+                               std::abs(s.y2[k]), std::abs(s.z2[k])});
+    if (!(t * t > 1e-30 && l2 < 1e6 && x < 1e5 && std::abs(s.gamma[k]) < 1e10)) return false;
+  }
+  return true;
+}
+
+// Float (8 lanes) of p - c for the 8 doubles at p.
+[[gnu::target("avx2,fma")]] inline __m256 relativeAvx2(const double* p, double c) {
+  const __m256d cc = _mm256_set1_pd(c);
+  const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_load_pd(p), cc));
+  const __m128 hi = _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_load_pd(p + 4), cc));
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
+}
+
+// Adds the velocity of the segments of the source leaves leaves[0..count) at n targets to
+// (ux, uy, uz), 8 targets per AVX2 register in single precision, the last block padded by
+// repeating the last target. The float sums go into double after each leaf and every kFlush
+// segments: the terms of a filament add coherently.
+[[gnu::target("avx2,fma")]] void nearFieldAvx2(const NearFloat& f, const Cell* cells, const Node* nodes,
+                                                const std::uint32_t* leaves, std::size_t count, const double* px,
+                                                const double* py, const double* pz, std::size_t n, double* ux,
+                                                double* uy, double* uz) {
+  constexpr std::size_t kLanes = 8, kFlush = 16;
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), tiny = _mm256_set1_ps(1e-30f);
+  if (n == 0 || count == 0) return;
+  for (std::size_t i0 = 0; i0 < n; i0 += kLanes) {
+    alignas(32) double x[kLanes], y[kLanes], z[kLanes];
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const std::size_t i = std::min(i0 + l, n - 1);
+      x[l] = px[i];
+      y[l] = py[i];
+      z[l] = pz[i];
+    }
+    __m256d dx[2] = {_mm256_setzero_pd(), _mm256_setzero_pd()}, dy[2] = {dx[0], dx[1]}, dz[2] = {dx[0], dx[1]};
+    for (std::size_t li = 0; li < count; ++li) {
+      const Cell& c = cells[leaves[li]];
+      const Node& nd = nodes[leaves[li]];
+      const __m256 tx = relativeAvx2(x, c.x), ty = relativeAvx2(y, c.y), tz = relativeAvx2(z, c.z);
+      for (std::size_t c0 = nd.begin; c0 < nd.end; c0 += kFlush) {
+        __m256 vx = zero, vy = zero, vz = zero;
+        const std::size_t c1 = std::min<std::size_t>(nd.end, c0 + kFlush);
+        for (std::size_t k = c0; k < c1; ++k) {
+          const __m256 r0x = _mm256_broadcast_ss(&f.r0x[k]);
+          const __m256 r0y = _mm256_broadcast_ss(&f.r0y[k]);
+          const __m256 r0z = _mm256_broadcast_ss(&f.r0z[k]);
+          const __m256 r1x = _mm256_sub_ps(tx, _mm256_broadcast_ss(&f.ax[k]));
+          const __m256 r1y = _mm256_sub_ps(ty, _mm256_broadcast_ss(&f.ay[k]));
+          const __m256 r1z = _mm256_sub_ps(tz, _mm256_broadcast_ss(&f.az[k]));
+          const __m256 r2x = _mm256_sub_ps(tx, _mm256_broadcast_ss(&f.bx[k]));
+          const __m256 r2y = _mm256_sub_ps(ty, _mm256_broadcast_ss(&f.by[k]));
+          const __m256 r2z = _mm256_sub_ps(tz, _mm256_broadcast_ss(&f.bz[k]));
+          const __m256 n1 =
+              _mm256_sqrt_ps(_mm256_fmadd_ps(r1z, r1z, _mm256_fmadd_ps(r1y, r1y, _mm256_mul_ps(r1x, r1x))));
+          const __m256 n2 =
+              _mm256_sqrt_ps(_mm256_fmadd_ps(r2z, r2z, _mm256_fmadd_ps(r2y, r2y, _mm256_mul_ps(r2x, r2x))));
+          const __m256 cx = _mm256_fmsub_ps(r1y, r2z, _mm256_mul_ps(r1z, r2y));
+          const __m256 cy = _mm256_fmsub_ps(r1z, r2x, _mm256_mul_ps(r1x, r2z));
+          const __m256 cz = _mm256_fmsub_ps(r1x, r2y, _mm256_mul_ps(r1y, r2x));
+          const __m256 c2 = _mm256_fmadd_ps(cz, cz, _mm256_fmadd_ps(cy, cy, _mm256_mul_ps(cx, cx)));
+          const __m256 d1 = _mm256_fmadd_ps(r0z, r1z, _mm256_fmadd_ps(r0y, r1y, _mm256_mul_ps(r0x, r1x)));
+          const __m256 d2 = _mm256_fmadd_ps(r0z, r2z, _mm256_fmadd_ps(r0y, r2y, _mm256_mul_ps(r0x, r2x)));
+          // The core on the distance to the segment (kernelScale in biot_savart_simd.cpp).
+          const __m256 ex = _mm256_add_ps(_mm256_max_ps(zero, _mm256_sub_ps(zero, d1)), _mm256_max_ps(zero, d2));
+          const __m256 cs = _mm256_fmadd_ps(ex, ex, c2);
+          const __m256 outside = _mm256_cmp_ps(ex, zero, _CMP_GT_OQ);
+          const __m256 n12 = _mm256_mul_ps(n1, n2);
+          const __m256 dot12 = _mm256_fmadd_ps(r1z, r2z, _mm256_fmadd_ps(r1y, r2y, _mm256_mul_ps(r1x, r2x)));
+          const __m256 num = _mm256_fmsub_ps(d1, n2, _mm256_mul_ps(d2, n1));
+          const __m256 numer = _mm256_blendv_ps(num, _mm256_mul_ps(_mm256_add_ps(n1, n2), cs), outside);
+          const __m256 den = _mm256_blendv_ps(one, _mm256_add_ps(n12, dot12), outside);
+          const __m256 q = _mm256_fmadd_ps(cs, cs, _mm256_broadcast_ss(&f.core[k]));
+          const __m256 rad = _mm256_max_ps(_mm256_mul_ps(_mm256_mul_ps(n12, den), _mm256_sqrt_ps(q)), tiny);
+          const __m256 scale = _mm256_div_ps(_mm256_mul_ps(_mm256_broadcast_ss(&f.g[k]), numer), rad);
+          vx = _mm256_fmadd_ps(scale, cx, vx);
+          vy = _mm256_fmadd_ps(scale, cy, vy);
+          vz = _mm256_fmadd_ps(scale, cz, vz);
+        }
+        dx[0] = _mm256_add_pd(dx[0], _mm256_cvtps_pd(_mm256_castps256_ps128(vx)));
+        dx[1] = _mm256_add_pd(dx[1], _mm256_cvtps_pd(_mm256_extractf128_ps(vx, 1)));
+        dy[0] = _mm256_add_pd(dy[0], _mm256_cvtps_pd(_mm256_castps256_ps128(vy)));
+        dy[1] = _mm256_add_pd(dy[1], _mm256_cvtps_pd(_mm256_extractf128_ps(vy, 1)));
+        dz[0] = _mm256_add_pd(dz[0], _mm256_cvtps_pd(_mm256_castps256_ps128(vz)));
+        dz[1] = _mm256_add_pd(dz[1], _mm256_cvtps_pd(_mm256_extractf128_ps(vz, 1)));
+      }
+    }
+    alignas(32) double ox[kLanes], oy[kLanes], oz[kLanes];
+    _mm256_store_pd(ox, dx[0]);
+    _mm256_store_pd(ox + 4, dx[1]);
+    _mm256_store_pd(oy, dy[0]);
+    _mm256_store_pd(oy + 4, dy[1]);
+    _mm256_store_pd(oz, dz[0]);
+    _mm256_store_pd(oz + 4, dz[1]);
+    for (std::size_t l = 0; l < kLanes && i0 + l < n; ++l) {
+      ux[i0 + l] += ox[l];
+      uy[i0 + l] += oy[l];
+      uz[i0 + l] += oz[l];
+    }
+  }
+}
+
 // The upward pass from `node`: a leaf's geometry and moments from its segments, another cell's
 // from its children's (M2M; the radius is still the exact one, over its segments' end points),
-// then the cell's far-field coefficients (coefs null: the scalar far field). Cells above depth
+// then the cell's far-field coefficients (coefs null: the scalar far field) and, for a leaf, its
+// single-precision near-field segments (near null: none). Cells above depth
 // kTaskDepth run their children as OpenMP tasks, so the pass needs no barrier per level.
 constexpr int kTaskDepth = 2;
-void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, std::uint32_t node,
-                int depth) {
+void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, NearFloat* near,
+                std::uint32_t node, int depth) {
   const Node& n = t.nodes[node];
   Cell& cell = cells[node];
   cell = Cell{};
   if (n.child_count == 0) {
     cellGeometry(s, n.begin, n.end, cell);
     leafMoments(s, n.begin, n.end, cell);
+    if (near != nullptr) near->fill(s, n.begin, n.end, cell.x, cell.y, cell.z);
   } else {
     for (std::uint32_t k = 0; k < n.child_count; ++k) {
       const std::uint32_t child = n.first_child + k;
       if (depth < kTaskDepth) {
 #pragma omp task default(shared) firstprivate(child)
-        upwardPass(t, s, cells, coefs, child, depth + 1);
+        upwardPass(t, s, cells, coefs, near, child, depth + 1);
       } else {
-        upwardPass(t, s, cells, coefs, child, depth + 1);
+        upwardPass(t, s, cells, coefs, near, child, depth + 1);
       }
     }
     if (depth < kTaskDepth) {
@@ -505,6 +656,7 @@ struct Workspace {
   PreparedSegments prepared;
   std::vector<Cell> cells;
   std::vector<FarCoefs> coefs;
+  NearFloat near;
 };
 
 Workspace& workspace() {
@@ -555,6 +707,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   Workspace& w = workspace();
   // The far field runs the AVX2 polynomial form where the CPU has it, the scalar one otherwise.
   const bool vector_far = simdAvailable();
+  bool float_near = false;  // the near field in single precision (set in the setup region)
   // One parallel region sets everything up: a task builds the target tree (its leaves are the
   // groups) while this thread builds the source tree over the segment midpoints and copies the
   // segments into tree order (every cell a contiguous range), then the upward pass and the
@@ -595,7 +748,9 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     prepareSegments(w.s, model, w.prepared);
     w.cells.resize(w.src.nodes.size());
     w.coefs.resize(vector_far ? w.cells.size() : 0);
-    upwardPass(w.src, w.s, w.cells, vector_far ? w.coefs.data() : nullptr, 0, 0);
+    float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && nearFloatSafe(w.s);
+    if (float_near) w.near.resize(ns);
+    upwardPass(w.src, w.s, w.cells, vector_far ? w.coefs.data() : nullptr, float_near ? &w.near : nullptr, 0, 0);
 #pragma omp taskwait
   }
   const Octree& src = w.src;
@@ -605,12 +760,14 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   const std::vector<std::uint32_t>& groups = w.groups;
   const PreparedSegments& prepared = w.prepared;
   const double theta = options_.theta, guard = options_.core_guard;
+  const NearFloat& near_float = w.near;
   const auto ngroups = static_cast<std::ptrdiff_t>(groups.size());
   double near_total = 0.0, far_total = 0.0;
 #pragma omp parallel num_threads(nthreads) reduction(+ : near_total, far_total)
   {
     std::vector<std::uint32_t> stack, far, near;  // near: [begin, end) pairs in the tree order
     std::vector<std::uint32_t> marginal, block_far, block_near;
+    std::vector<std::uint32_t> near_leaves;  // float_near: the near list as leaves
     PointSoA gp, gu;
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t gi = 0; gi < ngroups; ++gi) {
@@ -636,6 +793,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       const double rt = std::sqrt(rt2);
       // Walk the source tree with the group's bounding sphere.
       near.clear();
+      near_leaves.clear();
       far.clear();
       marginal.clear();
       std::size_t near_segments = 0;
@@ -654,7 +812,11 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
             // The leaf may pass for a smaller sphere than the group's: decided per block of 4 targets below.
             marginal.push_back(ci);
           } else {
-            appendRange(near, n.begin, n.end);
+            if (float_near) {
+              near_leaves.push_back(ci);
+            } else {
+              appendRange(near, n.begin, n.end);
+            }
             near_segments += n.end - n.begin;
           }
         } else {
@@ -665,8 +827,13 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       gu.x.assign(gp.size(), 0.0);
       gu.y.assign(gp.size(), 0.0);
       gu.z.assign(gp.size(), 0.0);
-      accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
-                              gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      if (float_near) {
+        nearFieldAvx2(near_float, cells.data(), src.nodes.data(), near_leaves.data(), near_leaves.size(),
+                      gp.x.data(), gp.y.data(), gp.z.data(), gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      } else {
+        accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
+                                gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      }
       // Far field of the cells in `list` at targets [k0, k0 + m) of the group.
       auto addFar = [&](const std::vector<std::uint32_t>& list, std::size_t k0, std::size_t m) {
         if (vector_far) {
@@ -715,13 +882,23 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
           if (c.rho < theta * gap && gap - c.rho > guard * c.core) {
             block_far.push_back(ci);
           } else {
-            appendRange(block_near, src.nodes[ci].begin, src.nodes[ci].end);
+            if (float_near) {
+              block_near.push_back(ci);  // leaves
+            } else {
+              appendRange(block_near, src.nodes[ci].begin, src.nodes[ci].end);
+            }
             block_near_segments += src.nodes[ci].end - src.nodes[ci].begin;
           }
         }
-        accumulateSegmentRanges(prepared, block_near.data(), block_near.size() / 2, gp.x.data() + k0,
-                                gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0,
-                                gu.z.data() + k0);
+        if (float_near) {
+          nearFieldAvx2(near_float, cells.data(), src.nodes.data(), block_near.data(), block_near.size(),
+                        gp.x.data() + k0, gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0,
+                        gu.y.data() + k0, gu.z.data() + k0);
+        } else {
+          accumulateSegmentRanges(prepared, block_near.data(), block_near.size() / 2, gp.x.data() + k0,
+                                  gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0,
+                                  gu.z.data() + k0);
+        }
         addFar(block_far, k0, m);
         near_total += static_cast<double>(block_near_segments) * static_cast<double>(m);
         far_total += static_cast<double>(block_far.size()) * static_cast<double>(m);

@@ -36,6 +36,13 @@ struct TreeOptions {
   // at 1000 and 0.4x at 3000. The solver's right-hand side (collocation points) and load
   // evaluations are such calls. 0: always the tree.
   int min_targets = 1024;
+  // The near field (the exact regularized kernel on the segments near a target group) in single
+  // precision, 8 targets per AVX2 register, where that is safe (Vatistas core, AVX2, cores and
+  // lengths within float range: tree_evaluator.cpp); false: in double, equal to the direct kernel
+  // to rounding. The far field is single precision on AVX2 either way (its truncation error is
+  // ~1e-5, rounding ~1e-7). Single precision changes a rotor wake's velocities by ~1e-6 of the
+  // largest speed (docs/PERFORMANCE.md, session 6).
+  bool single_precision = true;
   // Debug: after every evaluation, check this many targets (evenly spaced in the input order)
   // against direct summation and keep the result in lastCheck(). 0 switches the check off.
   int check_samples = 0;

@@ -263,7 +263,7 @@ void treeSweep() {
 
 // The tree's settings on the reference rotor's own free wake (the wake-node evaluation of the
 // last step of a tree run of ref-rotor, about 1.3e4 segments and 6.5e3 targets): error against the
-// direct sum over every target, work, and the time of one evaluation on 1 and 2 threads (best of 5).
+// direct sum over every target, work, and the CPU time of one evaluation on 1 and 2 threads.
 void rotorSweep() {
   using namespace swashplate::vlm;
   std::pair<SegmentSoA, PointSoA> wake;
@@ -278,25 +278,27 @@ void rotorSweep() {
   const PointSoA& p = wake.second;
   PointSoA direct, tree;
   inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 2);
+  // Best of 5 in process CPU time (on a shared machine the wall time follows the other users' load;
+  // on 2 threads it includes the threads' spinning at the evaluation's serial steps).
   auto best = [&](auto&& run) {
     double b = 1e30;
     for (int rep = 0; rep < 5; ++rep) {
-      const auto t0 = Clock::now();
+      const double c0 = processCpuSeconds();
       run();
-      b = std::min(b, seconds(t0, Clock::now()));
+      b = std::min(b, processCpuSeconds() - c0);
     }
     return b;
   };
   const double d1 = best([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 1); });
   const double d2 = best([&] { inducedVelocitySimd(s, p, CoreModel::kVatistas, direct, 2); });
-  std::printf("rotor sweep: %zu segments, %zu targets (the rotor's last wake-node call), direct %.4f s (1 thread) "
-              "%.4f s (2 threads)\n", s.size(), p.size(), d1, d2);
+  std::printf("rotor sweep: %zu segments, %zu targets (the rotor's last wake-node call), direct %.4f s CPU (1 thread) "
+              "%.4f s CPU (2 threads)\n", s.size(), p.size(), d1, d2);
   const TreeOptions defaults;
   struct Setting {
     double theta;
     int leaf_segments, leaf_targets;
   };
-  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.27, 16, 64}, {0.27, 32, 32}};
+  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.27, 48, 64}, {0.27, 64, 64}, {0.27, 64, 32}, {0.25, 64, 64}, {0.3, 64, 64}};
   for (const Setting& g : settings) {
     TreeOptions o;
     o.theta = g.theta;
@@ -309,10 +311,10 @@ void rotorSweep() {
     const double s1 = best([&] { t1.evaluate(s, p, CoreModel::kVatistas, tree); });
     const double s2 = best([&] { t2.evaluate(s, p, CoreModel::kVatistas, tree); });
     const double e = checkAgainstDirect(s, p, CoreModel::kVatistas, tree, p.size(), 2).max_rel_error;
-    std::printf("theta %.3f leaves %2d/%2d: max rel error %.3g, near %.3g, far %.3g, %.4f s (1 thread) %.4f s "
-                "(2 threads, scaling %.2f), tree/direct %.3f (2 threads)\n",
+    std::printf("theta %.3f leaves %2d/%2d: max rel error %.3g, near %.3g, far %.3g, CPU %.4f s (1 thread) %.4f s "
+                "(2 threads), tree/direct CPU %.3f (1 thread)\n",
                 g.theta, g.leaf_segments, g.leaf_targets, e, t2.lastNearInteractions(), t2.lastFarInteractions(), s1,
-                s2, s1 / s2, s2 / d2);
+                s2, s1 / d1);
   }
 }
 }  // namespace

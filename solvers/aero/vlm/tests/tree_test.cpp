@@ -91,12 +91,27 @@ TEST(TreeEvaluator, ThetaToZeroGivesTheDirectSumToRoundOff) {
   o.min_targets = 0;  // the tree even for few targets
   o.theta = 1e-9;
   o.leaf_segments = 4;
+  o.single_precision = false;  // the near field in double
   TreeEvaluator t(o);
   t.evaluate(s, p, CoreModel::kVatistas, tree);
   EXPECT_EQ(t.lastFarInteractions(), 0.0);
   EXPECT_DOUBLE_EQ(t.lastNearInteractions(), static_cast<double>(s.size() * p.size()));
   // Only the order of the sum differs: round-off of ~1e-16 per term, times a few thousand terms.
   EXPECT_LT(maxRelError(tree, direct), 1e-12);
+  // The single-precision near field (the default): float round-off, ~6e-8 per term relative to
+  // the term, a few thousand terms summed in float in runs of 16 then in double. The targets are
+  // the wake's nodes, so every one sits on the end points of its own segments (zero distance).
+  o.single_precision = true;
+  TreeEvaluator f(o);
+  f.evaluate(s, p, CoreModel::kVatistas, tree);
+  EXPECT_EQ(f.lastFarInteractions(), 0.0);
+  const double e = maxRelError(tree, direct);
+  std::printf("near field only, single precision: max rel error %.3g\n", e);
+  EXPECT_GT(e, 0.0);  // it did run in single precision
+  EXPECT_LT(e, 2e-6);
+  for (std::size_t i = 0; i < tree.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(tree.x[i]) && std::isfinite(tree.y[i]) && std::isfinite(tree.z[i])) << i;
+  }
 }
 
 TEST(TreeEvaluator, SampledCheckReportsTheErrorAgainstDirectSummation) {
@@ -235,6 +250,39 @@ TEST(TreeEvaluator, FarFieldMatchesTheRegularizedSumWhateverTheGuard) {
   TreeEvaluator t(o);
   t.evaluate(w, nodes, CoreModel::kVatistas, tree);
   EXPECT_LT(maxRelError(tree, direct), 1e-4);
+}
+
+// The single-precision near field on a helix filament (core 0.05 m), targets on its nodes, every
+// segment near (theta ~ 0), groups of 1, 8 and 64 targets, against the double near field. Each
+// node is an end point of two segments: unless the float end points are rounded like the targets,
+// the node sits ~1e-7 m off them, inside their cores, which gave 2.6e-5 (groups of 8) and 1.5e-4
+// (groups of 64) of the largest speed. With both end points stored: 1.4e-7, 3.4e-7, 1.8e-6.
+TEST(TreeEvaluator, SinglePrecisionNearFieldKeepsNodesOnTheirSegments) {
+  SegmentSoA s;
+  PointSoA on;
+  const double radius = 4.9, pitch = 0.8, rc = 0.05, dpsi = 5.0 * std::numbers::pi / 180.0;
+  for (int k = 0; k < 72 * 6; ++k) {
+    const double a[3] = {radius * std::cos(k * dpsi), radius * std::sin(k * dpsi), -pitch * k * dpsi};
+    const double b[3] = {radius * std::cos((k + 1) * dpsi), radius * std::sin((k + 1) * dpsi), -pitch * (k + 1) * dpsi};
+    s.push(a, b, 10.0, rc * rc);
+    on.push(a[0], a[1], a[2]);
+  }
+  for (int group : {1, 8, 64}) {
+    TreeOptions o;
+    o.min_targets = 0;
+    o.theta = 1e-9;
+    o.leaf_segments = 8;
+    o.leaf_targets = group;
+    o.single_precision = false;
+    PointSoA exact, single;
+    TreeEvaluator(o).evaluate(s, on, CoreModel::kVatistas, exact);
+    o.single_precision = true;
+    TreeEvaluator(o).evaluate(s, on, CoreModel::kVatistas, single);
+    const double e = maxRelError(single, exact);
+    std::printf("helix nodes, groups of %d: single against double near field %.3g\n", group, e);
+    EXPECT_GT(e, 0.0);
+    EXPECT_LT(e, 5e-6) << "groups of " << group;
+  }
 }
 
 // Validation (ctest vlm_tree_error): a 2e4-element rotor wake at the default theta, every wake node
