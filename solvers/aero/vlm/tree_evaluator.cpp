@@ -739,17 +739,20 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       const double b[3] = {segments.x2[k], segments.y2[k], segments.z2[k]};
       w.s.push(a, b, segments.gamma[k], segments.core2[k]);
     }
-    // Prepared once: the near field of every group runs on ranges of these, no copies.
     // The near field runs the independent-segment kernel: a shared-node variant (|p - node| once
     // per node of a group's near ranges) was measured 13% slower in CPU time on the rotor wake,
     // its per-group node numbering and the end-point sort costing more than the square roots it
-    // saved.
+    // saved. In single precision the upward pass stores each leaf's segments for it; in double
+    // they are prepared once here, and the near field of every group runs on ranges of these.
+    float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && nearFloatSafe(w.s);
+    if (float_near) {
+      w.near.resize(ns);
+    } else {
 #pragma omp task default(shared)
-    prepareSegments(w.s, model, w.prepared);
+      prepareSegments(w.s, model, w.prepared);
+    }
     w.cells.resize(w.src.nodes.size());
     w.coefs.resize(vector_far ? w.cells.size() : 0);
-    float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && nearFloatSafe(w.s);
-    if (float_near) w.near.resize(ns);
     upwardPass(w.src, w.s, w.cells, vector_far ? w.coefs.data() : nullptr, float_near ? &w.near : nullptr, 0, 0);
 #pragma omp taskwait
   }
