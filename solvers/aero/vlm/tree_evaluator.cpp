@@ -617,6 +617,7 @@ bool nearFloatSafe(const SegmentSoA& s) {
 // single-precision near-field segments (near null: none). Cells above depth
 // kTaskDepth run their children as OpenMP tasks, so the pass needs no barrier per level.
 constexpr int kTaskDepth = 2;
+constexpr std::size_t kMarginalBlock = 8;
 void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, NearFloat* near,
                 std::uint32_t node, int depth) {
   const Node& n = t.nodes[node];
@@ -858,8 +859,9 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       far_total += static_cast<double>(far.size()) * static_cast<double>(gp.size());
       // Leaves that the group's sphere keeps near but that a block of 4 of its targets may take
       // as one multipole: the same criterion with the block's own bounding sphere.
-      for (std::size_t k0 = 0; !marginal.empty() && k0 < gp.size(); k0 += 4) {
-        const std::size_t m = std::min<std::size_t>(4, gp.size() - k0);
+      const std::size_t block = float_near ? kMarginalBlock : 4;
+      for (std::size_t k0 = 0; !marginal.empty() && k0 < gp.size(); k0 += block) {
+        const std::size_t m = std::min(block, gp.size() - k0);
         double bx = 0.0, by = 0.0, bz = 0.0;
         for (std::size_t k = k0; k < k0 + m; ++k) {
           bx += gp.x[k];

@@ -234,7 +234,7 @@ void treeSweep() {
     double theta, guard;
     int leaf_segments, leaf_targets;
   };
-  const Setting settings[] = {{0.3, 4, 64, 64},  {0.27, 4, 32, 64}, {0.27, 4, 32, 32}, {0.27, 4, 32, 48},
+  const Setting settings[] = {{0.3, 4, 64, 64},  {0.27, 4, 32, 64}, {0.29, 4, 32, 64}, {0.3, 4, 32, 64}, {0.27, 4, 32, 32}, {0.27, 4, 32, 48},
                               {0.27, 4, 24, 32}, {0.27, 4, 48, 32}, {0.27, 4, 48, 64}, {0.25, 4, 32, 32}};
   for (const Setting& g : settings) {
     TreeOptions o;
@@ -298,7 +298,7 @@ void rotorSweep() {
     double theta;
     int leaf_segments, leaf_targets;
   };
-  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.27, 48, 64}, {0.27, 64, 64}};
+  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.29, 32, 64}, {0.3, 32, 64}};
   for (const Setting& g : settings) {
     TreeOptions o;
     o.theta = g.theta;
