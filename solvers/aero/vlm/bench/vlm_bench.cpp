@@ -298,7 +298,7 @@ void rotorSweep() {
     double theta;
     int leaf_segments, leaf_targets;
   };
-  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.29, 32, 64}, {0.3, 32, 64}};
+  const Setting settings[] = {{defaults.theta, defaults.leaf_segments, defaults.leaf_targets}, {0.27, 32, 32}, {0.27, 32, 128}, {0.27, 24, 64}, {0.27, 48, 64}, {0.29, 32, 64}};
   for (const Setting& g : settings) {
     TreeOptions o;
     o.theta = g.theta;
