@@ -99,6 +99,23 @@ void accumulateSegmentRanges(const PreparedSegments& prepared, const std::uint32
 // True when the running CPU can execute the AVX2/FMA translation unit.
 bool simdAvailable();
 
+// Segments in single precision for the tree code's near field (tree_evaluator.cpp fills them per
+// source leaf, relative to the leaf's centre): start and end points (both, so that a target on an
+// end point gets exactly r = 0 as in double), r0 = b - a, the Vatistas core term
+// (rc^2 |r0|^2)^2 and Gamma/(4 pi).
+struct FloatSegments {
+  std::vector<float> ax, ay, az, bx, by, bz, r0x, r0y, r0z, core, g;
+};
+
+namespace detail {
+// Adds the velocity of segments [k0, k1) of f (Vatistas core) at the 8 targets (px, py, pz)[0..8),
+// in the same frame as f, to (ox, oy, oz)[0..8): the direct kernel's algebra in single precision,
+// 8 targets per AVX2 register, summed into double every 16 segments. AVX2 CPUs only
+// (simdAvailable()).
+void accumulateFloatBlockAvx2(const FloatSegments& f, std::size_t k0, std::size_t k1, const float* px,
+                              const float* py, const float* pz, double* ox, double* oy, double* oz);
+}  // namespace detail
+
 // Extension point for a fast (tree or multipole) summation: anything that can evaluate the sum
 // above. The solver calls it for all its induced velocities; the default is the direct SIMD kernel.
 class VelocityEvaluator {

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
+#include <type_traits>
 #include <vector>
 
 #include "solvers/aero/vlm/biot_savart.hpp"
@@ -30,7 +31,43 @@ namespace swashplate::vlm::detail {
 namespace {
 
 constexpr double kInvFourPi = 0.25 / std::numbers::pi;
-constexpr double kTiny = 1e-300;
+
+// Lane types: the kernel's algebra below is written once, for 4 doubles per register (the direct
+// kernel) and for 8 floats (the tree code's single-precision near field, accumulateFloatBlockAvx2).
+struct D4 {
+  using V = __m256d;
+  using S = double;
+  static constexpr S kTiny = 1e-300;
+  static V set1(S x) { return _mm256_set1_pd(x); }
+  static V bcast(const S* p) { return _mm256_broadcast_sd(p); }
+  static V add(V a, V b) { return _mm256_add_pd(a, b); }
+  static V sub(V a, V b) { return _mm256_sub_pd(a, b); }
+  static V mul(V a, V b) { return _mm256_mul_pd(a, b); }
+  static V max(V a, V b) { return _mm256_max_pd(a, b); }
+  static V fmadd(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }
+  static V fmsub(V a, V b, V c) { return _mm256_fmsub_pd(a, b, c); }
+  static V sqrt(V a) { return _mm256_sqrt_pd(a); }
+  static V div(V a, V b) { return _mm256_div_pd(a, b); }
+  static V positive(V a) { return _mm256_cmp_pd(a, _mm256_setzero_pd(), _CMP_GT_OQ); }  // mask a > 0
+  static V select(V if_false, V if_true, V mask) { return _mm256_blendv_pd(if_false, if_true, mask); }
+};
+struct F8 {
+  using V = __m256;
+  using S = float;
+  static constexpr S kTiny = 1e-30f;
+  static V set1(S x) { return _mm256_set1_ps(x); }
+  static V bcast(const S* p) { return _mm256_broadcast_ss(p); }
+  static V add(V a, V b) { return _mm256_add_ps(a, b); }
+  static V sub(V a, V b) { return _mm256_sub_ps(a, b); }
+  static V mul(V a, V b) { return _mm256_mul_ps(a, b); }
+  static V max(V a, V b) { return _mm256_max_ps(a, b); }
+  static V fmadd(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
+  static V fmsub(V a, V b, V c) { return _mm256_fmsub_ps(a, b, c); }
+  static V sqrt(V a) { return _mm256_sqrt_ps(a); }
+  static V div(V a, V b) { return _mm256_div_ps(a, b); }
+  static V positive(V a) { return _mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_GT_OQ); }
+  static V select(V if_false, V if_true, V mask) { return _mm256_blendv_ps(if_false, if_true, mask); }
+};
 
 using SegmentPre = PreparedSegments;
 
@@ -88,24 +125,28 @@ inline __m256d oneMinusExpOverX(__m256d x) {
 // |c|^2 + ex^2, ex = max(0, -r0.r1) + max(0, r0.r2); inside the segment's span the singular factor
 // is num / (|r1| |r2| |c|^2), past its ends (|r1| + |r2|) / (|r1| |r2| (|r1| |r2| + r1.r2)), both
 // free of cancellation where they are used. Still one divide and no extra square root.
-template <CoreModel kModel>
-inline __m256d kernelScale(__m256d r1x, __m256d r1y, __m256d r1z, __m256d r2x, __m256d r2y, __m256d r2z,
-                           __m256d c2, __m256d n1, __m256d n2, __m256d d1, __m256d d2, __m256d g, __m256d core) {
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d ex = _mm256_add_pd(_mm256_max_pd(zero, _mm256_sub_pd(zero, d1)), _mm256_max_pd(zero, d2));
-  const __m256d cs = _mm256_fmadd_pd(ex, ex, c2);
-  const __m256d outside = _mm256_cmp_pd(ex, zero, _CMP_GT_OQ);
-  const __m256d n12 = _mm256_mul_pd(n1, n2);
-  const __m256d dot12 = _mm256_fmadd_pd(r1z, r2z, _mm256_fmadd_pd(r1y, r2y, _mm256_mul_pd(r1x, r2x)));
-  const __m256d num = _mm256_fmsub_pd(d1, n2, _mm256_mul_pd(d2, n1));
-  const __m256d numer = _mm256_blendv_pd(num, _mm256_mul_pd(_mm256_add_pd(n1, n2), cs), outside);
-  const __m256d den = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_add_pd(n12, dot12), outside);
-  const __m256d tiny = _mm256_set1_pd(kTiny);
+template <class L, CoreModel kModel>
+inline typename L::V kernelScale(typename L::V r1x, typename L::V r1y, typename L::V r1z, typename L::V r2x,
+                                 typename L::V r2y, typename L::V r2z, typename L::V c2, typename L::V n1,
+                                 typename L::V n2, typename L::V d1, typename L::V d2, typename L::V g,
+                                 typename L::V core) {
+  using V = typename L::V;
+  const V zero = L::set1(0);
+  const V ex = L::add(L::max(zero, L::sub(zero, d1)), L::max(zero, d2));
+  const V cs = L::fmadd(ex, ex, c2);
+  const V outside = L::positive(ex);
+  const V n12 = L::mul(n1, n2);
+  const V dot12 = L::fmadd(r1z, r2z, L::fmadd(r1y, r2y, L::mul(r1x, r2x)));
+  const V num = L::fmsub(d1, n2, L::mul(d2, n1));
+  const V numer = L::select(num, L::mul(L::add(n1, n2), cs), outside);
+  const V den = L::select(L::set1(1), L::add(n12, dot12), outside);
+  const V tiny = L::set1(L::kTiny);
   if constexpr (kModel == CoreModel::kVatistas) {
-    const __m256d q = _mm256_fmadd_pd(cs, cs, core);  // core = (rc^2 r0^2)^2
-    const __m256d rad = _mm256_max_pd(_mm256_mul_pd(_mm256_mul_pd(n12, den), _mm256_sqrt_pd(q)), tiny);
-    return _mm256_div_pd(_mm256_mul_pd(g, numer), rad);
+    const V q = L::fmadd(cs, cs, core);  // core = (rc^2 r0^2)^2
+    const V rad = L::max(L::mul(L::mul(n12, den), L::sqrt(q)), tiny);
+    return L::div(L::mul(g, numer), rad);
   } else {
+    static_assert(std::is_same_v<L, D4>, "Lamb-Oseen runs in double only");
     const __m256d nd = _mm256_mul_pd(n12, den);
     const __m256d d = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_max_pd(_mm256_mul_pd(core, nd), tiny));
     const __m256d xx = _mm256_mul_pd(_mm256_mul_pd(cs, d), nd);  // core = rc^2 r0^2: xx = h_s^2 / rc^2
@@ -113,23 +154,33 @@ inline __m256d kernelScale(__m256d r1x, __m256d r1y, __m256d r1z, __m256d r2x, _
   }
 }
 
-// The common tail of both paths: r0, r1 = p - a, r2 = p - b and |r1|, |r2| of 4 targets given,
-// adds segment k's velocity to (ux, uy, uz).
+// The common tail of both paths: r0, r1 = p - a, r2 = p - b and |r1|, |r2| of the lanes given,
+// adds the velocity of a segment with (broadcast) Gamma/(4 pi) g and core term `core` to (ux, uy, uz).
+template <class L, CoreModel kModel>
+inline void addSegment(typename L::V r0x, typename L::V r0y, typename L::V r0z, typename L::V r1x,
+                       typename L::V r1y, typename L::V r1z, typename L::V r2x, typename L::V r2y,
+                       typename L::V r2z, typename L::V n1, typename L::V n2, typename L::V g, typename L::V core,
+                       typename L::V& ux, typename L::V& uy, typename L::V& uz) {
+  using V = typename L::V;
+  const V cx = L::fmsub(r1y, r2z, L::mul(r1z, r2y));
+  const V cy = L::fmsub(r1z, r2x, L::mul(r1x, r2z));
+  const V cz = L::fmsub(r1x, r2y, L::mul(r1y, r2x));
+  const V c2 = L::fmadd(cz, cz, L::fmadd(cy, cy, L::mul(cx, cx)));
+  const V d1 = L::fmadd(r0z, r1z, L::fmadd(r0y, r1y, L::mul(r0x, r1x)));
+  const V d2 = L::fmadd(r0z, r2z, L::fmadd(r0y, r2y, L::mul(r0x, r2x)));
+  const V scale = kernelScale<L, kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2, g, core);
+  ux = L::fmadd(scale, cx, ux);
+  uy = L::fmadd(scale, cy, uy);
+  uz = L::fmadd(scale, cz, uz);
+}
+
+// The double form for segment k of the prepared segments.
 template <CoreModel kModel>
 inline void addSegment(const SegmentPre& s, std::size_t k, __m256d r0x, __m256d r0y, __m256d r0z, __m256d r1x,
                        __m256d r1y, __m256d r1z, __m256d r2x, __m256d r2y, __m256d r2z, __m256d n1, __m256d n2,
                        __m256d& ux, __m256d& uy, __m256d& uz) {
-  const __m256d cx = _mm256_fmsub_pd(r1y, r2z, _mm256_mul_pd(r1z, r2y));
-  const __m256d cy = _mm256_fmsub_pd(r1z, r2x, _mm256_mul_pd(r1x, r2z));
-  const __m256d cz = _mm256_fmsub_pd(r1x, r2y, _mm256_mul_pd(r1y, r2x));
-  const __m256d c2 = _mm256_fmadd_pd(cz, cz, _mm256_fmadd_pd(cy, cy, _mm256_mul_pd(cx, cx)));
-  const __m256d d1 = _mm256_fmadd_pd(r0z, r1z, _mm256_fmadd_pd(r0y, r1y, _mm256_mul_pd(r0x, r1x)));
-  const __m256d d2 = _mm256_fmadd_pd(r0z, r2z, _mm256_fmadd_pd(r0y, r2y, _mm256_mul_pd(r0x, r2x)));
-  const __m256d scale = kernelScale<kModel>(r1x, r1y, r1z, r2x, r2y, r2z, c2, n1, n2, d1, d2,
-                                            _mm256_broadcast_sd(&s.g[k]), _mm256_broadcast_sd(&s.core[k]));
-  ux = _mm256_fmadd_pd(scale, cx, ux);
-  uy = _mm256_fmadd_pd(scale, cy, uy);
-  uz = _mm256_fmadd_pd(scale, cz, uz);
+  addSegment<D4, kModel>(r0x, r0y, r0z, r1x, r1y, r1z, r2x, r2y, r2z, n1, n2, D4::bcast(&s.g[k]),
+                         D4::bcast(&s.core[k]), ux, uy, uz);
 }
 
 // Adds the velocity of segments [k0, k1) at 4 targets to (ox, oy, oz).
@@ -396,6 +447,47 @@ void accumulateRangesAvx2(const PreparedSegments& pre, const std::uint32_t* rang
       uz[i0 + l] = oz[l];
     }
   }
+}
+
+void accumulateFloatBlockAvx2(const FloatSegments& f, std::size_t k0, std::size_t k1, const float* px,
+                              const float* py, const float* pz, double* ox, double* oy, double* oz) {
+  // The float sums go into double every kFlush segments: the terms of a filament add coherently.
+  constexpr std::size_t kFlush = 16;
+  const __m256 x = _mm256_loadu_ps(px), y = _mm256_loadu_ps(py), z = _mm256_loadu_ps(pz);
+  __m256d dx[2] = {_mm256_loadu_pd(ox), _mm256_loadu_pd(ox + 4)};
+  __m256d dy[2] = {_mm256_loadu_pd(oy), _mm256_loadu_pd(oy + 4)};
+  __m256d dz[2] = {_mm256_loadu_pd(oz), _mm256_loadu_pd(oz + 4)};
+  for (std::size_t c0 = k0; c0 < k1; c0 += kFlush) {
+    __m256 ux = _mm256_setzero_ps(), uy = _mm256_setzero_ps(), uz = _mm256_setzero_ps();
+    const std::size_t c1 = std::min(k1, c0 + kFlush);
+    for (std::size_t k = c0; k < c1; ++k) {
+      const __m256 r1x = _mm256_sub_ps(x, _mm256_broadcast_ss(&f.ax[k]));
+      const __m256 r1y = _mm256_sub_ps(y, _mm256_broadcast_ss(&f.ay[k]));
+      const __m256 r1z = _mm256_sub_ps(z, _mm256_broadcast_ss(&f.az[k]));
+      // r2 from the stored end point, not r1 - r0: a target on it gets exactly 0 (FloatSegments).
+      const __m256 r2x = _mm256_sub_ps(x, _mm256_broadcast_ss(&f.bx[k]));
+      const __m256 r2y = _mm256_sub_ps(y, _mm256_broadcast_ss(&f.by[k]));
+      const __m256 r2z = _mm256_sub_ps(z, _mm256_broadcast_ss(&f.bz[k]));
+      const __m256 n1 = _mm256_sqrt_ps(_mm256_fmadd_ps(r1z, r1z, _mm256_fmadd_ps(r1y, r1y, _mm256_mul_ps(r1x, r1x))));
+      const __m256 n2 = _mm256_sqrt_ps(_mm256_fmadd_ps(r2z, r2z, _mm256_fmadd_ps(r2y, r2y, _mm256_mul_ps(r2x, r2x))));
+      addSegment<F8, CoreModel::kVatistas>(_mm256_broadcast_ss(&f.r0x[k]), _mm256_broadcast_ss(&f.r0y[k]),
+                                           _mm256_broadcast_ss(&f.r0z[k]), r1x, r1y, r1z, r2x, r2y, r2z, n1, n2,
+                                           _mm256_broadcast_ss(&f.g[k]), _mm256_broadcast_ss(&f.core[k]), ux, uy,
+                                           uz);
+    }
+    dx[0] = _mm256_add_pd(dx[0], _mm256_cvtps_pd(_mm256_castps256_ps128(ux)));
+    dx[1] = _mm256_add_pd(dx[1], _mm256_cvtps_pd(_mm256_extractf128_ps(ux, 1)));
+    dy[0] = _mm256_add_pd(dy[0], _mm256_cvtps_pd(_mm256_castps256_ps128(uy)));
+    dy[1] = _mm256_add_pd(dy[1], _mm256_cvtps_pd(_mm256_extractf128_ps(uy, 1)));
+    dz[0] = _mm256_add_pd(dz[0], _mm256_cvtps_pd(_mm256_castps256_ps128(uz)));
+    dz[1] = _mm256_add_pd(dz[1], _mm256_cvtps_pd(_mm256_extractf128_ps(uz, 1)));
+  }
+  _mm256_storeu_pd(ox, dx[0]);
+  _mm256_storeu_pd(ox + 4, dx[1]);
+  _mm256_storeu_pd(oy, dy[0]);
+  _mm256_storeu_pd(oy + 4, dy[1]);
+  _mm256_storeu_pd(oz, dz[0]);
+  _mm256_storeu_pd(oz + 4, dz[1]);
 }
 
 void inducedVelocityAvx2(const SegmentSoA& s, const PointSoA& targets, CoreModel model, PointSoA& out,

@@ -24,13 +24,23 @@
 // (1/core_guard)^4/2 and Lamb-Oseen's 1 - exp(-h^2/rc^2) to within exp(-core_guard^2). h is the
 // distance to the segment (biot_savart.hpp), so this holds for targets near a segment's line
 // extension too; with the former line-distance core it did not, and the guard had to be 40.
-// Everything nearer goes through the direct kernel with the segments' own cores, so the near
-// field is regularized exactly as without the tree.
+// Everything nearer goes through the direct kernel's algebra with the segments' own cores, so the
+// near field is regularized exactly as without the tree (in single precision by default, below).
 //
 // Vectorization. The far field of a cell is rewritten as one polynomial in R and 1/r^2 per
-// output (farCoefficients, 108 coefficients), evaluated for 4 targets per AVX2 register
-// (farFieldAvx2; its dot products run as short independent FMA chains beside the divide and
-// square root); farField is the scalar form for CPUs without AVX2.
+// output (farCoefficients, 108 coefficients), evaluated for 8 targets per AVX2 register in single
+// precision (farFieldAvx2; its dot products run as short independent FMA chains beside the
+// reciprocal square root); farField is the scalar double form for CPUs without AVX2.
+//
+// Precision (session 6). Both kernels of an evaluation run in single precision on AVX2, 8 lanes
+// instead of 4, with positions relative to a nearby centre (the first target of a far-field call,
+// the source leaf's centre in the near field) and float sums flushed into double every 16-32
+// terms. The tree's error bound is 1e-4 of the largest speed and its truncation error 3e-5 to
+// 8e-5; single precision adds ~1e-7 to 2e-6 (tests ThetaToZeroGivesTheDirectSumToRoundOff,
+// SinglePrecisionNearFieldKeepsNodesOnTheirSegments), and every error figure of the tests and of
+// vlm_bench stayed within 1e-6 of the double code's. The near field falls back to the double
+// kernel for Lamb-Oseen cores, out-of-range inputs (nearFloatSafe) or
+// TreeOptions::single_precision = false.
 //
 // Upward pass. A leaf's moments are summed over its segments; every other cell's are its
 // children's, shifted to its centre (shiftAddMoments, exact: the moments are polynomial), so a
@@ -42,7 +52,8 @@
 // and neighbouring leaves merge). A source leaf that fails the criterion for the group's sphere
 // but would pass it at the group's centre is decided again for every block of 4 of the group's
 // targets with the block's own sphere (one third fewer near interactions on a rotor wake, for 9%
-// more far evaluations). The groups are shared among the OpenMP threads; each group's near field
+// more far evaluations; blocks of 8 in single precision, the kernel's width, which also lowered
+// the errors: fewer leaves pass for 8 targets than for 4). The groups are shared among the OpenMP threads; each group's near field
 // runs the vectorized kernel on those ranges on one thread, with the segments prepared once per
 // evaluation (gathering them per group cost 4x the direct sum on a rotor wake). The setup is one
 // parallel region: the target tree is a task beside the source tree, the upward pass runs its
@@ -475,32 +486,31 @@ inline void appendRange(std::vector<std::uint32_t>& ranges, std::uint32_t begin,
 // targets, so that a target on an end point (a wake node on its own segments) has r1 or r2
 // exactly 0, as in double: r2 = r1 - r0 left ~1e-7 m, and inside a core the velocity grows with
 // that distance (2.6e-5 of the largest speed on a helix filament with groups of 8 targets, 1.5e-4
-// with groups of 64; test SinglePrecisionNearFieldKeepsNodesOnTheirSegments). Per segment also
-// r0 = b - a, (rc^2 |r0|^2)^2 and Gamma/(4 pi); the kernel is biot_savart_simd.cpp's in float.
-struct NearFloat {
-  std::vector<float> ax, ay, az, bx, by, bz, r0x, r0y, r0z, core, g;
-  void resize(std::size_t n) {
-    for (auto* v : {&ax, &ay, &az, &bx, &by, &bz, &r0x, &r0y, &r0z, &core, &g}) v->resize(n);
+// with groups of 64; test SinglePrecisionNearFieldKeepsNodesOnTheirSegments). The kernel is
+// biot_savart_simd.cpp's, instantiated for 8 floats (detail::accumulateFloatBlockAvx2).
+// Segments [begin, end) of s (tree order) into f relative to (ox, oy, oz).
+void fillFloatSegments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, double ox, double oy, double oz,
+                       FloatSegments& f) {
+  for (std::uint32_t k = begin; k < end; ++k) {
+    const double r0[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
+    const double t = s.core2[k] * (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]);
+    f.ax[k] = static_cast<float>(s.x1[k] - ox);
+    f.ay[k] = static_cast<float>(s.y1[k] - oy);
+    f.az[k] = static_cast<float>(s.z1[k] - oz);
+    f.bx[k] = static_cast<float>(s.x2[k] - ox);
+    f.by[k] = static_cast<float>(s.y2[k] - oy);
+    f.bz[k] = static_cast<float>(s.z2[k] - oz);
+    f.r0x[k] = static_cast<float>(r0[0]);
+    f.r0y[k] = static_cast<float>(r0[1]);
+    f.r0z[k] = static_cast<float>(r0[2]);
+    f.core[k] = static_cast<float>(t * t);
+    f.g[k] = static_cast<float>(s.gamma[k] * kInvFourPi);
   }
-  // Segments [begin, end) of s (tree order) relative to (ox, oy, oz).
-  void fill(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, double ox, double oy, double oz) {
-    for (std::uint32_t k = begin; k < end; ++k) {
-      const double r0[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
-      const double t = s.core2[k] * (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]);
-      ax[k] = static_cast<float>(s.x1[k] - ox);
-      ay[k] = static_cast<float>(s.y1[k] - oy);
-      az[k] = static_cast<float>(s.z1[k] - oz);
-      bx[k] = static_cast<float>(s.x2[k] - ox);
-      by[k] = static_cast<float>(s.y2[k] - oy);
-      bz[k] = static_cast<float>(s.z2[k] - oz);
-      r0x[k] = static_cast<float>(r0[0]);
-      r0y[k] = static_cast<float>(r0[1]);
-      r0z[k] = static_cast<float>(r0[2]);
-      core[k] = static_cast<float>(t * t);
-      g[k] = static_cast<float>(s.gamma[k] * kInvFourPi);
-    }
-  }
-};
+}
+
+void resizeFloatSegments(std::size_t n, FloatSegments& f) {
+  for (auto* v : {&f.ax, &f.ay, &f.az, &f.bx, &f.by, &f.bz, &f.r0x, &f.r0y, &f.r0z, &f.core, &f.g}) v->resize(n);
+}
 
 // Single precision is safe for these segments: cores whose (rc^2 |r0|^2)^2 stays a normal float,
 // segments shorter than 1e3 m and coordinates below 1e5 m (the kernel's products then stay far
@@ -517,92 +527,28 @@ bool nearFloatSafe(const SegmentSoA& s) {
   return true;
 }
 
-// Float (8 lanes) of p - c for the 8 doubles at p.
-[[gnu::target("avx2,fma")]] inline __m256 relativeAvx2(const double* p, double c) {
-  const __m256d cc = _mm256_set1_pd(c);
-  const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_load_pd(p), cc));
-  const __m128 hi = _mm256_cvtpd_ps(_mm256_sub_pd(_mm256_load_pd(p + 4), cc));
-  return _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
-}
-
 // Adds the velocity of the segments of the source leaves leaves[0..count) at n targets to
-// (ux, uy, uz), 8 targets per AVX2 register in single precision, the last block padded by
-// repeating the last target. The float sums go into double after each leaf and every kFlush
-// segments: the terms of a filament add coherently.
-[[gnu::target("avx2,fma")]] void nearFieldAvx2(const NearFloat& f, const Cell* cells, const Node* nodes,
-                                                const std::uint32_t* leaves, std::size_t count, const double* px,
-                                                const double* py, const double* pz, std::size_t n, double* ux,
-                                                double* uy, double* uz) {
-  constexpr std::size_t kLanes = 8, kFlush = 16;
-  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f), tiny = _mm256_set1_ps(1e-30f);
+// (ux, uy, uz), in single precision, 8 targets at a time (the last block padded by repeating the
+// last target), each leaf in its own frame.
+void nearFieldFloat(const FloatSegments& f, const Cell* cells, const Node* nodes, const std::uint32_t* leaves,
+                    std::size_t count, const double* px, const double* py, const double* pz, std::size_t n,
+                    double* ux, double* uy, double* uz) {
+  constexpr std::size_t kLanes = 8;
   if (n == 0 || count == 0) return;
   for (std::size_t i0 = 0; i0 < n; i0 += kLanes) {
-    alignas(32) double x[kLanes], y[kLanes], z[kLanes];
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const std::size_t i = std::min(i0 + l, n - 1);
-      x[l] = px[i];
-      y[l] = py[i];
-      z[l] = pz[i];
-    }
-    __m256d dx[2] = {_mm256_setzero_pd(), _mm256_setzero_pd()}, dy[2] = {dx[0], dx[1]}, dz[2] = {dx[0], dx[1]};
+    double ox[kLanes] = {}, oy[kLanes] = {}, oz[kLanes] = {};
+    float x[kLanes], y[kLanes], z[kLanes];
     for (std::size_t li = 0; li < count; ++li) {
       const Cell& c = cells[leaves[li]];
       const Node& nd = nodes[leaves[li]];
-      const __m256 tx = relativeAvx2(x, c.x), ty = relativeAvx2(y, c.y), tz = relativeAvx2(z, c.z);
-      for (std::size_t c0 = nd.begin; c0 < nd.end; c0 += kFlush) {
-        __m256 vx = zero, vy = zero, vz = zero;
-        const std::size_t c1 = std::min<std::size_t>(nd.end, c0 + kFlush);
-        for (std::size_t k = c0; k < c1; ++k) {
-          const __m256 r0x = _mm256_broadcast_ss(&f.r0x[k]);
-          const __m256 r0y = _mm256_broadcast_ss(&f.r0y[k]);
-          const __m256 r0z = _mm256_broadcast_ss(&f.r0z[k]);
-          const __m256 r1x = _mm256_sub_ps(tx, _mm256_broadcast_ss(&f.ax[k]));
-          const __m256 r1y = _mm256_sub_ps(ty, _mm256_broadcast_ss(&f.ay[k]));
-          const __m256 r1z = _mm256_sub_ps(tz, _mm256_broadcast_ss(&f.az[k]));
-          const __m256 r2x = _mm256_sub_ps(tx, _mm256_broadcast_ss(&f.bx[k]));
-          const __m256 r2y = _mm256_sub_ps(ty, _mm256_broadcast_ss(&f.by[k]));
-          const __m256 r2z = _mm256_sub_ps(tz, _mm256_broadcast_ss(&f.bz[k]));
-          const __m256 n1 =
-              _mm256_sqrt_ps(_mm256_fmadd_ps(r1z, r1z, _mm256_fmadd_ps(r1y, r1y, _mm256_mul_ps(r1x, r1x))));
-          const __m256 n2 =
-              _mm256_sqrt_ps(_mm256_fmadd_ps(r2z, r2z, _mm256_fmadd_ps(r2y, r2y, _mm256_mul_ps(r2x, r2x))));
-          const __m256 cx = _mm256_fmsub_ps(r1y, r2z, _mm256_mul_ps(r1z, r2y));
-          const __m256 cy = _mm256_fmsub_ps(r1z, r2x, _mm256_mul_ps(r1x, r2z));
-          const __m256 cz = _mm256_fmsub_ps(r1x, r2y, _mm256_mul_ps(r1y, r2x));
-          const __m256 c2 = _mm256_fmadd_ps(cz, cz, _mm256_fmadd_ps(cy, cy, _mm256_mul_ps(cx, cx)));
-          const __m256 d1 = _mm256_fmadd_ps(r0z, r1z, _mm256_fmadd_ps(r0y, r1y, _mm256_mul_ps(r0x, r1x)));
-          const __m256 d2 = _mm256_fmadd_ps(r0z, r2z, _mm256_fmadd_ps(r0y, r2y, _mm256_mul_ps(r0x, r2x)));
-          // The core on the distance to the segment (kernelScale in biot_savart_simd.cpp).
-          const __m256 ex = _mm256_add_ps(_mm256_max_ps(zero, _mm256_sub_ps(zero, d1)), _mm256_max_ps(zero, d2));
-          const __m256 cs = _mm256_fmadd_ps(ex, ex, c2);
-          const __m256 outside = _mm256_cmp_ps(ex, zero, _CMP_GT_OQ);
-          const __m256 n12 = _mm256_mul_ps(n1, n2);
-          const __m256 dot12 = _mm256_fmadd_ps(r1z, r2z, _mm256_fmadd_ps(r1y, r2y, _mm256_mul_ps(r1x, r2x)));
-          const __m256 num = _mm256_fmsub_ps(d1, n2, _mm256_mul_ps(d2, n1));
-          const __m256 numer = _mm256_blendv_ps(num, _mm256_mul_ps(_mm256_add_ps(n1, n2), cs), outside);
-          const __m256 den = _mm256_blendv_ps(one, _mm256_add_ps(n12, dot12), outside);
-          const __m256 q = _mm256_fmadd_ps(cs, cs, _mm256_broadcast_ss(&f.core[k]));
-          const __m256 rad = _mm256_max_ps(_mm256_mul_ps(_mm256_mul_ps(n12, den), _mm256_sqrt_ps(q)), tiny);
-          const __m256 scale = _mm256_div_ps(_mm256_mul_ps(_mm256_broadcast_ss(&f.g[k]), numer), rad);
-          vx = _mm256_fmadd_ps(scale, cx, vx);
-          vy = _mm256_fmadd_ps(scale, cy, vy);
-          vz = _mm256_fmadd_ps(scale, cz, vz);
-        }
-        dx[0] = _mm256_add_pd(dx[0], _mm256_cvtps_pd(_mm256_castps256_ps128(vx)));
-        dx[1] = _mm256_add_pd(dx[1], _mm256_cvtps_pd(_mm256_extractf128_ps(vx, 1)));
-        dy[0] = _mm256_add_pd(dy[0], _mm256_cvtps_pd(_mm256_castps256_ps128(vy)));
-        dy[1] = _mm256_add_pd(dy[1], _mm256_cvtps_pd(_mm256_extractf128_ps(vy, 1)));
-        dz[0] = _mm256_add_pd(dz[0], _mm256_cvtps_pd(_mm256_castps256_ps128(vz)));
-        dz[1] = _mm256_add_pd(dz[1], _mm256_cvtps_pd(_mm256_extractf128_ps(vz, 1)));
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t i = std::min(i0 + l, n - 1);
+        x[l] = static_cast<float>(px[i] - c.x);
+        y[l] = static_cast<float>(py[i] - c.y);
+        z[l] = static_cast<float>(pz[i] - c.z);
       }
+      detail::accumulateFloatBlockAvx2(f, nd.begin, nd.end, x, y, z, ox, oy, oz);
     }
-    alignas(32) double ox[kLanes], oy[kLanes], oz[kLanes];
-    _mm256_store_pd(ox, dx[0]);
-    _mm256_store_pd(ox + 4, dx[1]);
-    _mm256_store_pd(oy, dy[0]);
-    _mm256_store_pd(oy + 4, dy[1]);
-    _mm256_store_pd(oz, dz[0]);
-    _mm256_store_pd(oz + 4, dz[1]);
     for (std::size_t l = 0; l < kLanes && i0 + l < n; ++l) {
       ux[i0 + l] += ox[l];
       uy[i0 + l] += oy[l];
@@ -618,7 +564,7 @@ bool nearFloatSafe(const SegmentSoA& s) {
 // kTaskDepth run their children as OpenMP tasks, so the pass needs no barrier per level.
 constexpr int kTaskDepth = 2;
 constexpr std::size_t kMarginalBlock = 8;
-void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, NearFloat* near,
+void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, FloatSegments* near,
                 std::uint32_t node, int depth) {
   const Node& n = t.nodes[node];
   Cell& cell = cells[node];
@@ -626,7 +572,7 @@ void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, 
   if (n.child_count == 0) {
     cellGeometry(s, n.begin, n.end, cell);
     leafMoments(s, n.begin, n.end, cell);
-    if (near != nullptr) near->fill(s, n.begin, n.end, cell.x, cell.y, cell.z);
+    if (near != nullptr) fillFloatSegments(s, n.begin, n.end, cell.x, cell.y, cell.z, *near);
   } else {
     for (std::uint32_t k = 0; k < n.child_count; ++k) {
       const std::uint32_t child = n.first_child + k;
@@ -657,7 +603,7 @@ struct Workspace {
   PreparedSegments prepared;
   std::vector<Cell> cells;
   std::vector<FarCoefs> coefs;
-  NearFloat near;
+  FloatSegments near;
 };
 
 Workspace& workspace() {
@@ -747,7 +693,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     // they are prepared once here, and the near field of every group runs on ranges of these.
     float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && nearFloatSafe(w.s);
     if (float_near) {
-      w.near.resize(ns);
+      resizeFloatSegments(ns, w.near);
     } else {
 #pragma omp task default(shared)
       prepareSegments(w.s, model, w.prepared);
@@ -764,7 +710,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   const std::vector<std::uint32_t>& groups = w.groups;
   const PreparedSegments& prepared = w.prepared;
   const double theta = options_.theta, guard = options_.core_guard;
-  const NearFloat& near_float = w.near;
+  const FloatSegments& near_float = w.near;
   const auto ngroups = static_cast<std::ptrdiff_t>(groups.size());
   double near_total = 0.0, far_total = 0.0;
 #pragma omp parallel num_threads(nthreads) reduction(+ : near_total, far_total)
@@ -832,7 +778,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       gu.y.assign(gp.size(), 0.0);
       gu.z.assign(gp.size(), 0.0);
       if (float_near) {
-        nearFieldAvx2(near_float, cells.data(), src.nodes.data(), near_leaves.data(), near_leaves.size(),
+        nearFieldFloat(near_float, cells.data(), src.nodes.data(), near_leaves.data(), near_leaves.size(),
                       gp.x.data(), gp.y.data(), gp.z.data(), gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
       } else {
         accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
@@ -896,7 +842,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
           }
         }
         if (float_near) {
-          nearFieldAvx2(near_float, cells.data(), src.nodes.data(), block_near.data(), block_near.size(),
+          nearFieldFloat(near_float, cells.data(), src.nodes.data(), block_near.data(), block_near.size(),
                         gp.x.data() + k0, gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0,
                         gu.y.data() + k0, gu.z.data() + k0);
         } else {

@@ -17,7 +17,9 @@ struct TreeOptions {
   // 0.27 with leaves of 32: 6.1e-5 and 6.5e-5 of the largest speed on the 1.3e4- and 2e4-element
   // rotor wakes (0.3 with leaves of 64: 8.3e-5 and 1.02e-4, over the bound), and the fastest of
   // the settings that meet it there (docs/PERFORMANCE.md). Since the near leaves are tested
-  // again per block of 4 targets (tree_evaluator.cpp, session 5): 6.5e-5 and 8.0e-5.
+  // again per block of 4 targets (tree_evaluator.cpp, session 5): 6.5e-5 and 8.0e-5; with blocks
+  // of 8 in single precision (session 6): 6.1e-5 and 8.0e-5 (4.3e-5 on the reference rotor's own
+  // free wake; theta 0.29 would give 8.4e-5 on the first, too close to the bound).
   double theta = 0.27;  // -
   // The multipoles are singular, so a cell is taken as one only when the nearest target is at
   // least core_guard core radii (the cell's largest) outside it: the Vatistas factor
