@@ -4,12 +4,13 @@
 // with the tree code, and the tree code against the direct kernel on 1e4 to 1e6-element rotor
 // wakes. Ends with RESULT lines.
 //
-// Usage: vlm_bench [--only kernel,ref-rotor,tree,sweep] [--skip-1e6]. The default runs kernel,
-// ref-rotor and tree (the 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6
+// Usage: vlm_bench [--only kernel,ref-rotor,rotor-tree,rotor-sweep,tree,sweep] [--skip-1e6]. The
+// default runs kernel, ref-rotor and tree (the 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6
 // leaves out the 1e6 row, and only the RESULT lines of the parts that ran are printed. `sweep`
 // (development, not in the default) runs the tree's theta / core guard / leaf settings on the
 // reference rotor's wake (1.3e4 segments, one thread) against the direct kernel. `rotor-tree`
-// (development, for profiling) runs only the tree half of ref-rotor.
+// (development, for profiling) runs only the tree half of ref-rotor; `rotor-sweep` (development)
+// runs tree settings on the reference rotor's own free wake (rotorSweep).
 #include <chrono>
 #include <ctime>
 #include <cmath>
