@@ -37,9 +37,10 @@
 // the source leaf's centre in the near field) and float sums flushed into double every 16-32
 // terms. The tree's error bound is 1e-4 of the largest speed and its truncation error 3e-5 to
 // 8e-5; single precision adds ~1e-7 to 2e-6 (tests ThetaToZeroGivesTheDirectSumToRoundOff,
-// SinglePrecisionNearFieldKeepsNodesOnTheirSegments), and every error figure of the tests and of
-// vlm_bench stayed within 1e-6 of the double code's. The near field falls back to the double
-// kernel for Lamb-Oseen cores, out-of-range inputs (nearFloatSafe) or
+// SinglePrecisionNearFieldKeepsNodesOnTheirSegments), and the max errors of the tests and of
+// vlm_bench's wakes moved by at most 1e-7 with it (6.46e-5 -> 6.45e-5). The near field falls back to the double
+// kernel for Lamb-Oseen cores, out-of-range inputs (floatRangeSafe, floatCoresSafe; the far field
+// then runs its scalar double form) or
 // TreeOptions::single_precision = false.
 //
 // Upward pass. A leaf's moments are summed over its segments; every other cell's are its
@@ -512,17 +513,33 @@ void resizeFloatSegments(std::size_t n, FloatSegments& f) {
   for (auto* v : {&f.ax, &f.ay, &f.az, &f.bx, &f.by, &f.bz, &f.r0x, &f.r0y, &f.r0z, &f.core, &f.g}) v->resize(n);
 }
 
-// Single precision is safe for these segments: cores whose (rc^2 |r0|^2)^2 stays a normal float,
-// segments shorter than 1e3 m and coordinates below 1e5 m (the kernel's products then stay far
-// from overflow and underflow). Otherwise the tree's near field runs in double.
-bool nearFloatSafe(const SegmentSoA& s) {
+// Single precision is safe for these inputs: every coordinate below 1e4 m and every |Gamma| L
+// below 1e8 m^3/s keep the far field's products (octupole moments times R^3, at most ~1e34) and
+// the near kernel's well inside the float range. Otherwise both kernels run in double (the far
+// field in its scalar form).
+bool floatRangeSafe(const SegmentSoA& s, const PointSoA& p) {
+  constexpr double kMaxCoordinate = 1e4;  // m
   for (std::size_t k = 0; k < s.size(); ++k) {
     const double l[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
-    const double l2 = l[0] * l[0] + l[1] * l[1] + l[2] * l[2];
-    const double t = s.core2[k] * l2;
     const double x = std::max({std::abs(s.x1[k]), std::abs(s.y1[k]), std::abs(s.z1[k]), std::abs(s.x2[k]),
                                std::abs(s.y2[k]), std::abs(s.z2[k])});
-    if (!(t * t > 1e-30 && l2 < 1e6 && x < 1e5 && std::abs(s.gamma[k]) < 1e10)) return false;
+    if (!(x < kMaxCoordinate && std::abs(s.gamma[k]) * std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) < 1e8)) {
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!(std::max({std::abs(p.x[i]), std::abs(p.y[i]), std::abs(p.z[i])}) < kMaxCoordinate)) return false;
+  }
+  return true;
+}
+
+// The near field's Vatistas core term (rc^2 |r0|^2)^2 stays a normal float (above 1e-30).
+bool floatCoresSafe(const SegmentSoA& s) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double l2 = (s.x2[k] - s.x1[k]) * (s.x2[k] - s.x1[k]) + (s.y2[k] - s.y1[k]) * (s.y2[k] - s.y1[k]) +
+                      (s.z2[k] - s.z1[k]) * (s.z2[k] - s.z1[k]);
+    const double t = s.core2[k] * l2;
+    if (!(t * t > 1e-30)) return false;
   }
   return true;
 }
@@ -652,8 +669,9 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   }
 
   Workspace& w = workspace();
-  // The far field runs the AVX2 polynomial form where the CPU has it, the scalar one otherwise.
-  const bool vector_far = simdAvailable();
+  // The far field runs the AVX2 polynomial form (single precision) where the CPU has it and the
+  // inputs are in float range, the scalar double one otherwise.
+  const bool vector_far = simdAvailable() && floatRangeSafe(segments, targets);
   bool float_near = false;  // the near field in single precision (set in the setup region)
   // One parallel region sets everything up: a task builds the target tree (its leaves are the
   // groups) while this thread builds the source tree over the segment midpoints and copies the
@@ -691,7 +709,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
     // its per-group node numbering and the end-point sort costing more than the square roots it
     // saved. In single precision the upward pass stores each leaf's segments for it; in double
     // they are prepared once here, and the near field of every group runs on ranges of these.
-    float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && nearFloatSafe(w.s);
+    float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && floatCoresSafe(w.s);
     if (float_near) {
       resizeFloatSegments(ns, w.near);
     } else {

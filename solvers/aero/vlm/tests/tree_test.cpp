@@ -285,6 +285,29 @@ TEST(TreeEvaluator, SinglePrecisionNearFieldKeepsNodesOnTheirSegments) {
   }
 }
 
+// Inputs outside the single-precision range (here a wake 2e4 m from the origin; floatRangeSafe in
+// tree_evaluator.cpp) run both kernels in double, the far field in its scalar form: the result is
+// finite and within the error bound, as at the origin.
+TEST(TreeEvaluator, FarFromTheOriginStaysFiniteAndWithinTheBound) {
+  SegmentSoA s;
+  PointSoA p, direct, tree;
+  helicalWake(3, 6, 60, 0.1, 0.005, s, p);
+  for (auto* v : {&s.x1, &s.x2}) {
+    for (double& x : *v) x += 2e4;
+  }
+  for (double& x : p.x) x += 2e4;
+  inducedVelocitySimd(s, p, CoreModel::kVatistas, direct);
+  TreeOptions o;
+  o.min_targets = 0;
+  TreeEvaluator t(o);
+  t.evaluate(s, p, CoreModel::kVatistas, tree);
+  EXPECT_GT(t.lastFarInteractions(), 0.0);
+  for (std::size_t i = 0; i < tree.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(tree.x[i]) && std::isfinite(tree.y[i]) && std::isfinite(tree.z[i])) << i;
+  }
+  EXPECT_LT(maxRelError(tree, direct), 1e-4);
+}
+
 // Validation (ctest vlm_tree_error): a 2e4-element rotor wake at the default theta, every wake node
 // against direct summation: max error below 1e-4 of the largest induced speed (issue 5's target).
 TEST(ValidationTreeError, TwentyThousandElementWakeAtTheDefaultTheta) {
