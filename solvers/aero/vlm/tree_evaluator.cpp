@@ -24,13 +24,24 @@
 // (1/core_guard)^4/2 and Lamb-Oseen's 1 - exp(-h^2/rc^2) to within exp(-core_guard^2). h is the
 // distance to the segment (biot_savart.hpp), so this holds for targets near a segment's line
 // extension too; with the former line-distance core it did not, and the guard had to be 40.
-// Everything nearer goes through the direct kernel with the segments' own cores, so the near
-// field is regularized exactly as without the tree.
+// Everything nearer goes through the direct kernel's algebra with the segments' own cores, so the
+// near field is regularized exactly as without the tree (in single precision by default, below).
 //
 // Vectorization. The far field of a cell is rewritten as one polynomial in R and 1/r^2 per
-// output (farCoefficients, 108 coefficients), evaluated for 4 targets per AVX2 register
-// (farFieldAvx2; its dot products run as short independent FMA chains beside the divide and
-// square root); farField is the scalar form for CPUs without AVX2.
+// output (farCoefficients, 108 coefficients), evaluated for 8 targets per AVX2 register in single
+// precision (farFieldAvx2; its dot products run as short independent FMA chains beside the
+// reciprocal square root); farField is the scalar double form for CPUs without AVX2.
+//
+// Precision (session 6). Both kernels of an evaluation run in single precision on AVX2, 8 lanes
+// instead of 4, with positions relative to a nearby centre (the first target of a far-field call,
+// the source leaf's centre in the near field) and float sums flushed into double every 16-32
+// terms. The tree's error bound is 1e-4 of the largest speed and its truncation error 3e-5 to
+// 8e-5; single precision adds ~1e-7 to 2e-6 (tests ThetaToZeroGivesTheDirectSumToRoundOff,
+// SinglePrecisionNearFieldKeepsNodesOnTheirSegments), and the max errors of the tests and of
+// vlm_bench's wakes moved by at most 1e-7 with it (6.46e-5 -> 6.45e-5). The near field falls back to the double
+// kernel for Lamb-Oseen cores, out-of-range inputs (floatRangeSafe, floatCoresSafe; the far field
+// then runs its scalar double form) or
+// TreeOptions::single_precision = false.
 //
 // Upward pass. A leaf's moments are summed over its segments; every other cell's are its
 // children's, shifted to its centre (shiftAddMoments, exact: the moments are polynomial), so a
@@ -42,7 +53,8 @@
 // and neighbouring leaves merge). A source leaf that fails the criterion for the group's sphere
 // but would pass it at the group's centre is decided again for every block of 4 of the group's
 // targets with the block's own sphere (one third fewer near interactions on a rotor wake, for 9%
-// more far evaluations). The groups are shared among the OpenMP threads; each group's near field
+// more far evaluations; blocks of 8 in single precision, the kernel's width, which also lowered
+// the errors: fewer leaves pass for 8 targets than for 4). The groups are shared among the OpenMP threads; each group's near field
 // runs the vectorized kernel on those ranges on one thread, with the segments prepared once per
 // evaluation (gathering them per group cost 4x the direct sum on a rotor wake). The setup is one
 // parallel region: the target tree is a task beside the source tree, the upward pass runs its
@@ -273,14 +285,11 @@ void shiftAddMoments(const Cell& child, Cell& parent) {
 // coefficients. 108 doubles per cell: centre 3, A 3 x 24, antisymmetric B 3 x 11.
 constexpr int kFarCoefs = 108;
 struct alignas(32) FarCoefs {
-  double c[kFarCoefs];
+  float c[kFarCoefs];  // single precision (farFieldAvx2); c[0..2] unused (the centre is the Cell's)
 };
 
 void farCoefficients(const Cell& c, FarCoefs& f) {
-  double* o = f.c;
-  o[0] = c.x;
-  o[1] = c.y;
-  o[2] = c.z;
+  double o[kFarCoefs] = {};
   // Distinct index pairs (xx, yy, zz, xy, xz, yz) and triples, with their multiplicities.
   static constexpr int kPair[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
   static constexpr double kPairMult[6] = {1, 1, 1, 2, 2, 2};
@@ -312,84 +321,109 @@ void farCoefficients(const Cell& c, FarCoefs& f) {
       b[5 + q] = 7.5 * k * kPairMult[q] * (c.m3[na][ia][j][l] - c.m3[nb][ib][j][l]);
     }
   }
+  for (int q = 0; q < kFarCoefs; ++q) f.c[q] = static_cast<float>(o[q]);
 }
 
-[[gnu::target("avx2,fma")]] inline __m256d broadcastAvx2(const double* c, int q) { return _mm256_broadcast_sd(c + q); }
+[[gnu::target("avx2,fma")]] inline __m256 broadcastAvx2(const float* c, int q) { return _mm256_broadcast_ss(c + q); }
 
-// acc + sum over t < n of c[q + t] v[t].
-[[gnu::target("avx2,fma")]] inline __m256d dotAvx2(const double* c, int q, const __m256d* v, int n, __m256d acc) {
-  for (int t = 0; t < n; ++t) acc = _mm256_fmadd_pd(broadcastAvx2(c, q + t), v[t], acc);
+// acc + sum over t < N of c[q + t] v[t]. N is a template argument so that the loop unrolls and
+// v stays in registers: with a run-time count GCC kept the loops and spilled v to the stack
+// (the far field ran at a third of its FMA rate, session 6).
+template <int N>
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline __m256 dotAvx2(const float* c, int q, const __m256* v,
+                                                                      __m256 acc) {
+#pragma GCC unroll 16
+  for (int t = 0; t < N; ++t) acc = _mm256_fmadd_ps(broadcastAvx2(c, q + t), v[t], acc);
   return acc;
 }
 
-// Adds the far field of `count` cells (coefficients f[far[0..count)]) at n targets, 4 per AVX2
-// register (the last block padded by repeating the last target). Cells outer, so that a cell's
+// Adds the far field of `count` cells (coefficients f[far[0..count)], centres in cells) at n
+// targets, 8 per AVX2 register in single precision (the last block padded by repeating the last
+// target). Single precision is far below the error bound: the cell and target positions enter
+// relative to the targets' first point (x0), so R = x - X keeps ~1e-7 of its length, 1/r is
+// rsqrt refined by one Newton step (~1e-7), each cell's contribution is at most the largest speed
+// and keeps ~1e-6 of itself, and the sums go into double every kFlush cells (docs/PERFORMANCE.md,
+// session 6: max error unchanged to 2 digits on the rotor wake). Cells outer, so that a cell's
 // coefficients are read from L2 once and broadcast from L1 for every block.
-[[gnu::target("avx2,fma")]] void farFieldAvx2(const FarCoefs* f, const std::uint32_t* far, std::size_t count,
-                                               const double* px, const double* py, const double* pz, std::size_t n,
-                                               double* ux, double* uy, double* uz) {
-  constexpr std::size_t kMaxBlocks = 64;
-  alignas(32) double bx[4 * kMaxBlocks], by[4 * kMaxBlocks], bz[4 * kMaxBlocks];
-  alignas(32) double ox[4 * kMaxBlocks], oy[4 * kMaxBlocks], oz[4 * kMaxBlocks];  // zeroed per chunk below
-  for (std::size_t i0 = 0; i0 < n; i0 += 4 * kMaxBlocks) {
-    const std::size_t m = std::min(n - i0, 4 * kMaxBlocks);
-    const std::size_t padded = (m + 3) & ~std::size_t{3};
+[[gnu::target("avx2,fma")]] void farFieldAvx2(const Cell* cells, const FarCoefs* f, const std::uint32_t* far,
+                                               std::size_t count, const double* px, const double* py,
+                                               const double* pz, std::size_t n, double* ux, double* uy, double* uz) {
+  constexpr std::size_t kMaxBlocks = 32, kLanes = 8, kFlush = 32;
+  alignas(32) float bx[kLanes * kMaxBlocks], by[kLanes * kMaxBlocks], bz[kLanes * kMaxBlocks];
+  alignas(32) float ox[kLanes * kMaxBlocks], oy[kLanes * kMaxBlocks], oz[kLanes * kMaxBlocks];
+  if (n == 0 || count == 0) return;
+  const double x0 = px[0], y0 = py[0], z0 = pz[0];
+  for (std::size_t i0 = 0; i0 < n; i0 += kLanes * kMaxBlocks) {
+    const std::size_t m = std::min(n - i0, kLanes * kMaxBlocks);
+    const std::size_t padded = (m + kLanes - 1) & ~(kLanes - 1);
     for (std::size_t l = 0; l < padded; ++l) {
       const std::size_t i = i0 + std::min(l, m - 1);
-      bx[l] = px[i];
-      by[l] = py[i];
-      bz[l] = pz[i];
-      ox[l] = oy[l] = oz[l] = 0.0;
+      bx[l] = static_cast<float>(px[i] - x0);
+      by[l] = static_cast<float>(py[i] - y0);
+      bz[l] = static_cast<float>(pz[i] - z0);
     }
-    for (std::size_t ci = 0; ci < count; ++ci) {
-      const double* c = f[far[ci]].c;
-      for (std::size_t l = 0; l < padded; l += 4) {
-        const __m256d rx = _mm256_sub_pd(_mm256_load_pd(bx + l), broadcastAvx2(c, 0));
-        const __m256d ry = _mm256_sub_pd(_mm256_load_pd(by + l), broadcastAvx2(c, 1));
-        const __m256d rz = _mm256_sub_pd(_mm256_load_pd(bz + l), broadcastAvx2(c, 2));
-        const __m256d r2 = _mm256_fmadd_pd(rz, rz, _mm256_fmadd_pd(ry, ry, _mm256_mul_pd(rx, rx)));
-        const __m256d ir2 = _mm256_div_pd(_mm256_set1_pd(1.0), r2);
-        const __m256d ir3 = _mm256_mul_pd(ir2, _mm256_sqrt_pd(ir2));
-        const __m256d xx = _mm256_mul_pd(rx, rx), yy = _mm256_mul_pd(ry, ry), zz = _mm256_mul_pd(rz, rz);
-        const __m256d xy = _mm256_mul_pd(rx, ry), xz = _mm256_mul_pd(rx, rz), yz = _mm256_mul_pd(ry, rz);
-        const __m256d r3[3] = {rx, ry, rz};
-        const __m256d rr[6] = {xx, yy, zz, xy, xz, yz};
-        const __m256d rrr[10] = {_mm256_mul_pd(xx, rx), _mm256_mul_pd(yy, ry), _mm256_mul_pd(zz, rz),
-                                 _mm256_mul_pd(xx, ry), _mm256_mul_pd(xx, rz), _mm256_mul_pd(yy, rx),
-                                 _mm256_mul_pd(yy, rz), _mm256_mul_pd(zz, rx), _mm256_mul_pd(zz, ry),
-                                 _mm256_mul_pd(xy, rz)};
-        __m256d A[3], B[3];
-        // The polynomial dots do not depend on 1/r^2 and run as short independent chains (at most 5
-        // dependent FMAs) beside the divide and square root; only the Horner steps in 1/r^2 are
-        // serial. One long chain per output was latency-bound (measured 1.5x slower).
-        for (int nn = 0; nn < 3; ++nn) {
-          const int q = 3 + 24 * nn;
-          const __m256d z = _mm256_setzero_pd();
-          const __m256d d3 = _mm256_add_pd(dotAvx2(c, q + 14, rrr, 5, z), dotAvx2(c, q + 19, rrr + 5, 5, z));
-          const __m256d d2 = _mm256_add_pd(dotAvx2(c, q + 5, r3, 3, dotAvx2(c, q + 8, rr, 2, z)),
-                                           dotAvx2(c, q + 10, rr + 2, 4, z));
-          const __m256d d1 = dotAvx2(c, q + 2, r3, 3, broadcastAvx2(c, q + 1));
-          const __m256d g = _mm256_fmadd_pd(d3, ir2, d2);
-          const __m256d be = _mm256_fmadd_pd(g, ir2, d1);
-          A[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(be, ir2, broadcastAvx2(c, q)));
-          const int p = 75 + 11 * nn;
-          const __m256d e = _mm256_add_pd(dotAvx2(c, p + 5, rr, 3, z), dotAvx2(c, p + 8, rr + 3, 3, z));
-          const __m256d h1 = dotAvx2(c, p + 2, r3, 3, broadcastAvx2(c, p + 1));
-          const __m256d h = _mm256_fmadd_pd(e, ir2, h1);
-          B[nn] = _mm256_mul_pd(ir3, _mm256_fmadd_pd(h, ir2, broadcastAvx2(c, p)));
+    for (std::size_t c0 = 0; c0 < count; c0 += kFlush) {
+      for (std::size_t l = 0; l < padded; ++l) ox[l] = oy[l] = oz[l] = 0.0f;
+      const std::size_t c1 = std::min(count, c0 + kFlush);
+      for (std::size_t ci = c0; ci < c1; ++ci) {
+        const Cell& cell = cells[far[ci]];
+        const float* c = f[far[ci]].c;
+        const __m256 cx = _mm256_set1_ps(static_cast<float>(cell.x - x0));
+        const __m256 cy = _mm256_set1_ps(static_cast<float>(cell.y - y0));
+        const __m256 cz = _mm256_set1_ps(static_cast<float>(cell.z - z0));
+        for (std::size_t l = 0; l < padded; l += kLanes) {
+          const __m256 rx = _mm256_sub_ps(_mm256_load_ps(bx + l), cx);
+          const __m256 ry = _mm256_sub_ps(_mm256_load_ps(by + l), cy);
+          const __m256 rz = _mm256_sub_ps(_mm256_load_ps(bz + l), cz);
+          const __m256 r2 = _mm256_fmadd_ps(rz, rz, _mm256_fmadd_ps(ry, ry, _mm256_mul_ps(rx, rx)));
+          // 1/r: rsqrt (12 bits) and one Newton step, y (1.5 - 0.5 r2 y^2).
+          const __m256 y = _mm256_rsqrt_ps(r2);
+          const __m256 hy = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), r2), y);
+          const __m256 ir = _mm256_mul_ps(y, _mm256_fnmadd_ps(hy, y, _mm256_set1_ps(1.5f)));
+          const __m256 ir2 = _mm256_mul_ps(ir, ir);
+          const __m256 ir3 = _mm256_mul_ps(ir2, ir);
+          const __m256 xx = _mm256_mul_ps(rx, rx), yy = _mm256_mul_ps(ry, ry), zz = _mm256_mul_ps(rz, rz);
+          const __m256 xy = _mm256_mul_ps(rx, ry), xz = _mm256_mul_ps(rx, rz), yz = _mm256_mul_ps(ry, rz);
+          const __m256 r3[3] = {rx, ry, rz};
+          const __m256 rr[6] = {xx, yy, zz, xy, xz, yz};
+          const __m256 rrr[10] = {_mm256_mul_ps(xx, rx), _mm256_mul_ps(yy, ry), _mm256_mul_ps(zz, rz),
+                                  _mm256_mul_ps(xx, ry), _mm256_mul_ps(xx, rz), _mm256_mul_ps(yy, rx),
+                                  _mm256_mul_ps(yy, rz), _mm256_mul_ps(zz, rx), _mm256_mul_ps(zz, ry),
+                                  _mm256_mul_ps(xy, rz)};
+          __m256 A[3], B[3];
+          // The polynomial dots do not depend on 1/r and run as short independent chains (at most 5
+          // dependent FMAs) beside the reciprocal square root; only the Horner steps in 1/r^2 are
+          // serial. One long chain per output was latency-bound (measured 1.5x slower).
+#pragma GCC unroll 3
+          for (int nn = 0; nn < 3; ++nn) {
+            const int q = 3 + 24 * nn;
+            const __m256 z = _mm256_setzero_ps();
+            const __m256 d3 = _mm256_add_ps(dotAvx2<5>(c, q + 14, rrr, z), dotAvx2<5>(c, q + 19, rrr + 5, z));
+            const __m256 d2 = _mm256_add_ps(dotAvx2<3>(c, q + 5, r3, dotAvx2<2>(c, q + 8, rr, z)),
+                                            dotAvx2<4>(c, q + 10, rr + 2, z));
+            const __m256 d1 = dotAvx2<3>(c, q + 2, r3, broadcastAvx2(c, q + 1));
+            const __m256 g = _mm256_fmadd_ps(d3, ir2, d2);
+            const __m256 be = _mm256_fmadd_ps(g, ir2, d1);
+            A[nn] = _mm256_mul_ps(ir3, _mm256_fmadd_ps(be, ir2, broadcastAvx2(c, q)));
+            const int p = 75 + 11 * nn;
+            const __m256 e = _mm256_add_ps(dotAvx2<3>(c, p + 5, rr, z), dotAvx2<3>(c, p + 8, rr + 3, z));
+            const __m256 h1 = dotAvx2<3>(c, p + 2, r3, broadcastAvx2(c, p + 1));
+            const __m256 h = _mm256_fmadd_ps(e, ir2, h1);
+            B[nn] = _mm256_mul_ps(ir3, _mm256_fmadd_ps(h, ir2, broadcastAvx2(c, p)));
+          }
+          const __m256 vx = _mm256_add_ps(_mm256_fmsub_ps(ry, A[2], _mm256_mul_ps(rz, A[1])), B[0]);
+          const __m256 vy = _mm256_add_ps(_mm256_fmsub_ps(rz, A[0], _mm256_mul_ps(rx, A[2])), B[1]);
+          const __m256 vz = _mm256_add_ps(_mm256_fmsub_ps(rx, A[1], _mm256_mul_ps(ry, A[0])), B[2]);
+          _mm256_store_ps(ox + l, _mm256_add_ps(_mm256_load_ps(ox + l), vx));
+          _mm256_store_ps(oy + l, _mm256_add_ps(_mm256_load_ps(oy + l), vy));
+          _mm256_store_ps(oz + l, _mm256_add_ps(_mm256_load_ps(oz + l), vz));
         }
-        const __m256d vx = _mm256_add_pd(_mm256_fmsub_pd(ry, A[2], _mm256_mul_pd(rz, A[1])), B[0]);
-        const __m256d vy = _mm256_add_pd(_mm256_fmsub_pd(rz, A[0], _mm256_mul_pd(rx, A[2])), B[1]);
-        const __m256d vz = _mm256_add_pd(_mm256_fmsub_pd(rx, A[1], _mm256_mul_pd(ry, A[0])), B[2]);
-        _mm256_store_pd(ox + l, _mm256_add_pd(_mm256_load_pd(ox + l), vx));
-        _mm256_store_pd(oy + l, _mm256_add_pd(_mm256_load_pd(oy + l), vy));
-        _mm256_store_pd(oz + l, _mm256_add_pd(_mm256_load_pd(oz + l), vz));
       }
-    }
-    for (std::size_t l = 0; l < m; ++l) {
-      ux[i0 + l] += ox[l];
-      uy[i0 + l] += oy[l];
-      uz[i0 + l] += oz[l];
+      for (std::size_t l = 0; l < m; ++l) {
+        ux[i0 + l] += static_cast<double>(ox[l]);
+        uy[i0 + l] += static_cast<double>(oy[l]);
+        uz[i0 + l] += static_cast<double>(oz[l]);
+      }
     }
   }
 }
@@ -446,27 +480,124 @@ inline void appendRange(std::vector<std::uint32_t>& ranges, std::uint32_t begin,
   }
 }
 
+// The near field in single precision (Vatistas core). Every leaf's segments are stored relative to
+// the leaf's centre, and each block of targets enters relative to that centre too, so that
+// r1 = p - a keeps ~1e-7 of its length (absolute coordinates would lose 1e-6 m, a sizeable part
+// of a core of a few centimetres). Both end points are stored, rounded the same way as the
+// targets, so that a target on an end point (a wake node on its own segments) has r1 or r2
+// exactly 0, as in double: r2 = r1 - r0 left ~1e-7 m, and inside a core the velocity grows with
+// that distance (2.6e-5 of the largest speed on a helix filament with groups of 8 targets, 1.5e-4
+// with groups of 64; test SinglePrecisionNearFieldKeepsNodesOnTheirSegments). The kernel is
+// biot_savart_simd.cpp's, instantiated for 8 floats (detail::accumulateFloatBlockAvx2).
+// Segments [begin, end) of s (tree order) into f relative to (ox, oy, oz).
+void fillFloatSegments(const SegmentSoA& s, std::uint32_t begin, std::uint32_t end, double ox, double oy, double oz,
+                       FloatSegments& f) {
+  for (std::uint32_t k = begin; k < end; ++k) {
+    const double r0[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
+    const double t = s.core2[k] * (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]);
+    f.ax[k] = static_cast<float>(s.x1[k] - ox);
+    f.ay[k] = static_cast<float>(s.y1[k] - oy);
+    f.az[k] = static_cast<float>(s.z1[k] - oz);
+    f.bx[k] = static_cast<float>(s.x2[k] - ox);
+    f.by[k] = static_cast<float>(s.y2[k] - oy);
+    f.bz[k] = static_cast<float>(s.z2[k] - oz);
+    f.r0x[k] = static_cast<float>(r0[0]);
+    f.r0y[k] = static_cast<float>(r0[1]);
+    f.r0z[k] = static_cast<float>(r0[2]);
+    f.core[k] = static_cast<float>(t * t);
+    f.g[k] = static_cast<float>(s.gamma[k] * kInvFourPi);
+  }
+}
+
+void resizeFloatSegments(std::size_t n, FloatSegments& f) {
+  for (auto* v : {&f.ax, &f.ay, &f.az, &f.bx, &f.by, &f.bz, &f.r0x, &f.r0y, &f.r0z, &f.core, &f.g}) v->resize(n);
+}
+
+// Single precision is safe for these inputs: every coordinate below 1e4 m and every |Gamma| L
+// below 1e8 m^3/s keep the far field's products (octupole moments times R^3, at most ~1e34) and
+// the near kernel's well inside the float range. Otherwise both kernels run in double (the far
+// field in its scalar form).
+bool floatRangeSafe(const SegmentSoA& s, const PointSoA& p) {
+  constexpr double kMaxCoordinate = 1e4;  // m
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double l[3] = {s.x2[k] - s.x1[k], s.y2[k] - s.y1[k], s.z2[k] - s.z1[k]};
+    const double x = std::max({std::abs(s.x1[k]), std::abs(s.y1[k]), std::abs(s.z1[k]), std::abs(s.x2[k]),
+                               std::abs(s.y2[k]), std::abs(s.z2[k])});
+    if (!(x < kMaxCoordinate && std::abs(s.gamma[k]) * std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) < 1e8)) {
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!(std::max({std::abs(p.x[i]), std::abs(p.y[i]), std::abs(p.z[i])}) < kMaxCoordinate)) return false;
+  }
+  return true;
+}
+
+// The near field's Vatistas core term (rc^2 |r0|^2)^2 stays a normal float (above 1e-30).
+bool floatCoresSafe(const SegmentSoA& s) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double l2 = (s.x2[k] - s.x1[k]) * (s.x2[k] - s.x1[k]) + (s.y2[k] - s.y1[k]) * (s.y2[k] - s.y1[k]) +
+                      (s.z2[k] - s.z1[k]) * (s.z2[k] - s.z1[k]);
+    const double t = s.core2[k] * l2;
+    if (!(t * t > 1e-30)) return false;
+  }
+  return true;
+}
+
+// Adds the velocity of the segments of the source leaves leaves[0..count) at n targets to
+// (ux, uy, uz), in single precision, 8 targets at a time (the last block padded by repeating the
+// last target), each leaf in its own frame.
+void nearFieldFloat(const FloatSegments& f, const Cell* cells, const Node* nodes, const std::uint32_t* leaves,
+                    std::size_t count, const double* px, const double* py, const double* pz, std::size_t n,
+                    double* ux, double* uy, double* uz) {
+  constexpr std::size_t kLanes = 8;
+  if (n == 0 || count == 0) return;
+  for (std::size_t i0 = 0; i0 < n; i0 += kLanes) {
+    double ox[kLanes] = {}, oy[kLanes] = {}, oz[kLanes] = {};
+    float x[kLanes], y[kLanes], z[kLanes];
+    for (std::size_t li = 0; li < count; ++li) {
+      const Cell& c = cells[leaves[li]];
+      const Node& nd = nodes[leaves[li]];
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t i = std::min(i0 + l, n - 1);
+        x[l] = static_cast<float>(px[i] - c.x);
+        y[l] = static_cast<float>(py[i] - c.y);
+        z[l] = static_cast<float>(pz[i] - c.z);
+      }
+      detail::accumulateFloatBlockAvx2(f, nd.begin, nd.end, x, y, z, ox, oy, oz);
+    }
+    for (std::size_t l = 0; l < kLanes && i0 + l < n; ++l) {
+      ux[i0 + l] += ox[l];
+      uy[i0 + l] += oy[l];
+      uz[i0 + l] += oz[l];
+    }
+  }
+}
+
 // The upward pass from `node`: a leaf's geometry and moments from its segments, another cell's
 // from its children's (M2M; the radius is still the exact one, over its segments' end points),
-// then the cell's far-field coefficients (coefs null: the scalar far field). Cells above depth
+// then the cell's far-field coefficients (coefs null: the scalar far field) and, for a leaf, its
+// single-precision near-field segments (near null: none). Cells above depth
 // kTaskDepth run their children as OpenMP tasks, so the pass needs no barrier per level.
 constexpr int kTaskDepth = 2;
-void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, std::uint32_t node,
-                int depth) {
+constexpr std::size_t kMarginalBlock = 8;
+void upwardPass(const Octree& t, const SegmentSoA& s, std::vector<Cell>& cells, FarCoefs* coefs, FloatSegments* near,
+                std::uint32_t node, int depth) {
   const Node& n = t.nodes[node];
   Cell& cell = cells[node];
   cell = Cell{};
   if (n.child_count == 0) {
     cellGeometry(s, n.begin, n.end, cell);
     leafMoments(s, n.begin, n.end, cell);
+    if (near != nullptr) fillFloatSegments(s, n.begin, n.end, cell.x, cell.y, cell.z, *near);
   } else {
     for (std::uint32_t k = 0; k < n.child_count; ++k) {
       const std::uint32_t child = n.first_child + k;
       if (depth < kTaskDepth) {
 #pragma omp task default(shared) firstprivate(child)
-        upwardPass(t, s, cells, coefs, child, depth + 1);
+        upwardPass(t, s, cells, coefs, near, child, depth + 1);
       } else {
-        upwardPass(t, s, cells, coefs, child, depth + 1);
+        upwardPass(t, s, cells, coefs, near, child, depth + 1);
       }
     }
     if (depth < kTaskDepth) {
@@ -489,6 +620,7 @@ struct Workspace {
   PreparedSegments prepared;
   std::vector<Cell> cells;
   std::vector<FarCoefs> coefs;
+  FloatSegments near;
 };
 
 Workspace& workspace() {
@@ -537,8 +669,10 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   }
 
   Workspace& w = workspace();
-  // The far field runs the AVX2 polynomial form where the CPU has it, the scalar one otherwise.
-  const bool vector_far = simdAvailable();
+  // The far field runs the AVX2 polynomial form (single precision) where the CPU has it and the
+  // inputs are in float range, the scalar double one otherwise.
+  const bool vector_far = simdAvailable() && floatRangeSafe(segments, targets);
+  bool float_near = false;  // the near field in single precision (set in the setup region)
   // One parallel region sets everything up: a task builds the target tree (its leaves are the
   // groups) while this thread builds the source tree over the segment midpoints and copies the
   // segments into tree order (every cell a contiguous range), then the upward pass and the
@@ -570,16 +704,21 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       const double b[3] = {segments.x2[k], segments.y2[k], segments.z2[k]};
       w.s.push(a, b, segments.gamma[k], segments.core2[k]);
     }
-    // Prepared once: the near field of every group runs on ranges of these, no copies.
     // The near field runs the independent-segment kernel: a shared-node variant (|p - node| once
     // per node of a group's near ranges) was measured 13% slower in CPU time on the rotor wake,
     // its per-group node numbering and the end-point sort costing more than the square roots it
-    // saved.
+    // saved. In single precision the upward pass stores each leaf's segments for it; in double
+    // they are prepared once here, and the near field of every group runs on ranges of these.
+    float_near = vector_far && options_.single_precision && model == CoreModel::kVatistas && floatCoresSafe(w.s);
+    if (float_near) {
+      resizeFloatSegments(ns, w.near);
+    } else {
 #pragma omp task default(shared)
-    prepareSegments(w.s, model, w.prepared);
+      prepareSegments(w.s, model, w.prepared);
+    }
     w.cells.resize(w.src.nodes.size());
     w.coefs.resize(vector_far ? w.cells.size() : 0);
-    upwardPass(w.src, w.s, w.cells, vector_far ? w.coefs.data() : nullptr, 0, 0);
+    upwardPass(w.src, w.s, w.cells, vector_far ? w.coefs.data() : nullptr, float_near ? &w.near : nullptr, 0, 0);
 #pragma omp taskwait
   }
   const Octree& src = w.src;
@@ -589,12 +728,14 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
   const std::vector<std::uint32_t>& groups = w.groups;
   const PreparedSegments& prepared = w.prepared;
   const double theta = options_.theta, guard = options_.core_guard;
+  const FloatSegments& near_float = w.near;
   const auto ngroups = static_cast<std::ptrdiff_t>(groups.size());
   double near_total = 0.0, far_total = 0.0;
 #pragma omp parallel num_threads(nthreads) reduction(+ : near_total, far_total)
   {
     std::vector<std::uint32_t> stack, far, near;  // near: [begin, end) pairs in the tree order
     std::vector<std::uint32_t> marginal, block_far, block_near;
+    std::vector<std::uint32_t> near_leaves;  // float_near: the near list as leaves
     PointSoA gp, gu;
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t gi = 0; gi < ngroups; ++gi) {
@@ -620,6 +761,7 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       const double rt = std::sqrt(rt2);
       // Walk the source tree with the group's bounding sphere.
       near.clear();
+      near_leaves.clear();
       far.clear();
       marginal.clear();
       std::size_t near_segments = 0;
@@ -638,7 +780,11 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
             // The leaf may pass for a smaller sphere than the group's: decided per block of 4 targets below.
             marginal.push_back(ci);
           } else {
-            appendRange(near, n.begin, n.end);
+            if (float_near) {
+              near_leaves.push_back(ci);
+            } else {
+              appendRange(near, n.begin, n.end);
+            }
             near_segments += n.end - n.begin;
           }
         } else {
@@ -649,13 +795,18 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       gu.x.assign(gp.size(), 0.0);
       gu.y.assign(gp.size(), 0.0);
       gu.z.assign(gp.size(), 0.0);
-      accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
-                              gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      if (float_near) {
+        nearFieldFloat(near_float, cells.data(), src.nodes.data(), near_leaves.data(), near_leaves.size(),
+                      gp.x.data(), gp.y.data(), gp.z.data(), gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      } else {
+        accumulateSegmentRanges(prepared, near.data(), near.size() / 2, gp.x.data(), gp.y.data(), gp.z.data(),
+                                gp.size(), gu.x.data(), gu.y.data(), gu.z.data());
+      }
       // Far field of the cells in `list` at targets [k0, k0 + m) of the group.
       auto addFar = [&](const std::vector<std::uint32_t>& list, std::size_t k0, std::size_t m) {
         if (vector_far) {
-          farFieldAvx2(coefs.data(), list.data(), list.size(), gp.x.data() + k0, gp.y.data() + k0, gp.z.data() + k0,
-                       m, gu.x.data() + k0, gu.y.data() + k0, gu.z.data() + k0);
+          farFieldAvx2(cells.data(), coefs.data(), list.data(), list.size(), gp.x.data() + k0, gp.y.data() + k0,
+                       gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0, gu.z.data() + k0);
           return;
         }
         for (std::size_t k = k0; k < k0 + m; ++k) {
@@ -672,8 +823,9 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
       far_total += static_cast<double>(far.size()) * static_cast<double>(gp.size());
       // Leaves that the group's sphere keeps near but that a block of 4 of its targets may take
       // as one multipole: the same criterion with the block's own bounding sphere.
-      for (std::size_t k0 = 0; !marginal.empty() && k0 < gp.size(); k0 += 4) {
-        const std::size_t m = std::min<std::size_t>(4, gp.size() - k0);
+      const std::size_t block = float_near ? kMarginalBlock : 4;
+      for (std::size_t k0 = 0; !marginal.empty() && k0 < gp.size(); k0 += block) {
+        const std::size_t m = std::min(block, gp.size() - k0);
         double bx = 0.0, by = 0.0, bz = 0.0;
         for (std::size_t k = k0; k < k0 + m; ++k) {
           bx += gp.x[k];
@@ -699,13 +851,23 @@ void TreeEvaluator::evaluate(const SegmentSoA& segments, const PointSoA& targets
           if (c.rho < theta * gap && gap - c.rho > guard * c.core) {
             block_far.push_back(ci);
           } else {
-            appendRange(block_near, src.nodes[ci].begin, src.nodes[ci].end);
+            if (float_near) {
+              block_near.push_back(ci);  // leaves
+            } else {
+              appendRange(block_near, src.nodes[ci].begin, src.nodes[ci].end);
+            }
             block_near_segments += src.nodes[ci].end - src.nodes[ci].begin;
           }
         }
-        accumulateSegmentRanges(prepared, block_near.data(), block_near.size() / 2, gp.x.data() + k0,
-                                gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0,
-                                gu.z.data() + k0);
+        if (float_near) {
+          nearFieldFloat(near_float, cells.data(), src.nodes.data(), block_near.data(), block_near.size(),
+                        gp.x.data() + k0, gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0,
+                        gu.y.data() + k0, gu.z.data() + k0);
+        } else {
+          accumulateSegmentRanges(prepared, block_near.data(), block_near.size() / 2, gp.x.data() + k0,
+                                  gp.y.data() + k0, gp.z.data() + k0, m, gu.x.data() + k0, gu.y.data() + k0,
+                                  gu.z.data() + k0);
+        }
         addFar(block_far, k0, m);
         near_total += static_cast<double>(block_near_segments) * static_cast<double>(m);
         far_total += static_cast<double>(block_far.size()) * static_cast<double>(m);
