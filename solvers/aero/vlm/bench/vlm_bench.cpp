@@ -1,11 +1,11 @@
 // vlm_bench: Biot-Savart kernel throughput (scalar, AVX2, AVX2 on 2 threads) against the
 // machine's measured FMA peak and sqrt/divide throughput, and the wall time per developed
 // revolution of the OLAF reference rotor (../shared/peers/olaf-rotor.md), with the direct kernel and
-// with the tree code, and the tree code against the direct kernel on 1e4 to 1e6-element rotor
-// wakes. Ends with RESULT lines.
+// with the tree code, the same for the four-blade hover rotor with 4 revolutions of free wake, and
+// the tree code against the direct kernel on 1e4 to 1e6-element rotor wakes. Ends with RESULT lines.
 //
-// Usage: vlm_bench [--only kernel,ref-rotor,rotor-tree,rotor-sweep,tree,sweep] [--skip-1e6]. The
-// default runs kernel, ref-rotor and tree (the 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6
+// Usage: vlm_bench [--only kernel,ref-rotor,hover-rotor,rotor-tree,rotor-sweep,tree,sweep] [--skip-1e6]. The
+// default runs kernel, ref-rotor, hover-rotor and tree (the 1e6 tree row takes minutes); --only runs the listed parts, --skip-1e6
 // leaves out the 1e6 row, and only the RESULT lines of the parts that ran are printed. `sweep`
 // (development, not in the default) runs the tree's theta / core guard / leaf settings on the
 // reference rotor's wake (1.3e4 segments, one thread) against the direct kernel. `rotor-tree`
@@ -162,6 +162,71 @@ double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvalua
     solver.step(kin(n), wind, dt);
     *check_error = check->lastCheck().max_rel_error;
   }
+  return t;
+}
+
+// The four-blade hover rotor of cases/vlm_hover_free_wake.case (R 5 m, chord 0.3142 m, 8 equal
+// strips from 0.2 R, -8 deg twist, 6 deg collective, 30 rad/s, one chordwise panel) at 5-degree
+// steps with 4 revolutions of free wake (288 node rows per blade, Adams-Bashforth 2). The wake is
+// built by the prescribed start (convected at the closed-form momentum inflow, 6.28 m/s, until it
+// has its full length: no wake-node evaluations), then one revolution of free wake is timed.
+// `tree` null: the direct kernel. Returns wall seconds per revolution; *cpu_seconds, *thrust (N).
+double hoverRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvaluator* tree, double* cpu_seconds,
+                               double* thrust, double* interactions) {
+  using namespace swashplate::vlm;
+  const int nb = 4, ns = 8, rows = 288, per_rev = 72;
+  const double omega = 30.0, dpsi = 5.0 * std::numbers::pi / 180.0, dt = dpsi / omega;
+  const double collective = 6.0 * std::numbers::pi / 180.0;
+  SurfaceDefinition blade;
+  blade.chordwise_panels = 1;
+  for (int j = 0; j < ns; ++j) {
+    StationGeometry g;
+    g.span_start = 1.0 + 0.5 * j;
+    g.span_end = g.span_start + 0.5;
+    g.span_position = g.span_start + 0.25;
+    g.chord = 0.1 * std::numbers::pi;
+    g.twist = (4.0 - 0.8 * j) * std::numbers::pi / 180.0;
+    blade.stations.push_back(g);
+  }
+  SolverOptions opt;
+  opt.max_wake_rows = rows;
+  opt.threads = threads;
+  opt.prescribed_start = true;
+  opt.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, -6.2832);
+  UvlmSolver solver(std::vector<SurfaceDefinition>(nb, blade), opt);
+  const DirectEvaluator direct(threads);
+  CountingEvaluator counter(tree != nullptr ? tree : &direct);
+  solver.setEvaluator(&counter);
+  auto kin = [&](int n) {
+    std::vector<std::vector<StationKinematics>> k(nb);
+    for (int b = 0; b < nb; ++b) {
+      const Eigen::Matrix3d rz =
+          Eigen::AngleAxisd(n * dpsi + 2.0 * std::numbers::pi * b / nb, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Matrix3d pitch = Eigen::AngleAxisd(collective, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      for (const StationGeometry& g : blade.stations) {
+        StationKinematics st;
+        st.position = rz * Eigen::Vector3d(g.span_position, 0.0, 0.0);
+        st.orientation = Eigen::Quaterniond(rz * pitch);
+        st.angular_velocity = Eigen::Vector3d(0.0, 0.0, omega);
+        st.velocity = st.angular_velocity.cross(st.position);
+        k[static_cast<std::size_t>(b)].push_back(st);
+      }
+    }
+    return k;
+  };
+  int n = 0;
+  for (; n <= rows; ++n) solver.step(kin(n), Eigen::Vector3d::Zero(), dt);  // full length: free from here
+  const auto t0 = Clock::now();
+  const double c0 = processCpuSeconds();
+  counter.interactions = 0.0;
+  for (const int end = n + per_rev; n < end; ++n) solver.step(kin(n), Eigen::Vector3d::Zero(), dt);
+  const double t = seconds(t0, Clock::now());
+  *cpu_seconds = processCpuSeconds() - c0;
+  *interactions = counter.interactions;
+  double fz = 0.0;
+  for (int b = 0; b < nb; ++b)
+    for (const auto& l : solver.loads(static_cast<std::size_t>(b))) fz += l.force.z();
+  *thrust = fz;
   return t;
 }
 
@@ -324,9 +389,9 @@ int main(int argc, char** argv) {
   using namespace swashplate::vlm;
   // Line-buffered: the tree rows at 1e6 take minutes, and the lines before them should be visible.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "rotor-tree", "rotor-sweep", "tree",
-                                               "sweep"};
-  std::set<std::string> parts = {"kernel", "ref-rotor", "tree"};
+  const std::set<std::string> parts_known = {"kernel", "ref-rotor", "hover-rotor", "rotor-tree", "rotor-sweep",
+                                               "tree", "sweep"};
+  std::set<std::string> parts = {"kernel", "ref-rotor", "hover-rotor", "tree"};
   bool skip_1e6 = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--skip-1e6") == 0) {
@@ -336,14 +401,14 @@ int main(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string part; std::getline(list, part, ',');) {
         if (parts_known.count(part) == 0) {
-          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, rotor-tree, rotor-sweep, tree, sweep)\n",
+          std::fprintf(stderr, "vlm_bench: --only %s: unknown part '%s' (expected kernel, ref-rotor, hover-rotor, rotor-tree, rotor-sweep, tree, sweep)\n",
                        argv[i], part.c_str());
           return 2;
         }
         parts.insert(part);
       }
     } else {
-      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,rotor-tree,rotor-sweep,tree,sweep] "
+      std::fprintf(stderr, "vlm_bench: unknown argument '%s' (usage: vlm_bench [--only kernel,ref-rotor,hover-rotor,rotor-tree,rotor-sweep,tree,sweep] "
                            "[--skip-1e6])\n", argv[i]);
       return 2;
     }
@@ -452,6 +517,24 @@ int main(int argc, char** argv) {
     rotorTree(0.0, 0.0, 0.0);
   }
 
+  double hover_direct = 0.0, hover_tree = 0.0;
+  if (parts.count("hover-rotor") > 0) {
+    TreeOptions tree_options;
+    tree_options.threads = 2;
+    const TreeEvaluator hover_tree_evaluator(tree_options);
+    const double period = 2.0 * std::numbers::pi / 30.0;  // s, one revolution at 30 rad/s
+    for (const bool with_tree : {false, true}) {
+      double cpu = 0.0, thrust = 0.0, interactions = 0.0;
+      const double t = hoverRotorSecondsPerRev(2, with_tree ? &hover_tree_evaluator : nullptr, &cpu, &thrust,
+                                               &interactions);
+      (with_tree ? hover_tree : hover_direct) = t;
+      std::printf("four-blade hover rotor (cases/vlm_hover_free_wake.case), 5 deg steps, 4 revolutions of free wake, "
+                  "%s: %.3f s per revolution on 2 threads (%.3g x real time), CPU %.3f s, %.3g interactions, "
+                  "thrust %.1f N\n",
+                  with_tree ? "tree" : "direct", t, period / t, cpu, interactions, thrust);
+    }
+  }
+
   // Tree against direct on rotor wakes of 1e4, 2e4, 1e5 and 1e6 segments (2 threads each). Up to
   // 6e9 interactions the direct sum runs over all targets; beyond, on a sample, scaled.
   double speedup[4] = {}, error[4] = {};
@@ -487,6 +570,10 @@ int main(int argc, char** argv) {
     std::printf("RESULT vlm_olaf_rotor_s_per_rev=%.4g\n", rev);
     std::printf("RESULT vlm_ref_rotor_tree_over_direct=%.3f\n", rev_tree / rev);
     std::printf("RESULT vlm_ref_rotor_tree_over_direct_cpu=%.3f\n", rev_cpu_ratio);
+  }
+  if (hover_direct > 0.0) {
+    std::printf("RESULT vlm_hover_rotor_s_per_rev_direct=%.4g\n", hover_direct);
+    std::printf("RESULT vlm_hover_rotor_s_per_rev_tree=%.4g\n", hover_tree);
   }
   if (ran[0]) std::printf("RESULT vlm_tree_speedup_1e4=%.3f\n", speedup[0]);
   if (ran[1]) {
