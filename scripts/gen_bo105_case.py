@@ -217,7 +217,8 @@ if FREE_SHAFT:
     w(f"# t = {g(STEP_TIME)} s the collective steps by +{g(math.degrees(STEP))} deg over {g(STEP_DURATION * 1000)} ms; the governor holds the speed.")
     w(f"# Tuning: I = hub + 4 I_beta = {g(SHAFT_INERTIA)} kg m^2, D = 2 Q0/Omega = {g(D)} N m s/rad (Q0 = {g(Q0)} N m,")
     w(f"# the hover torque of bo105_hover.case), poles wn = {g(WN)} rad/s, zeta = {g(ZETA)}: Kp = 2 zeta wn I - D, Ki = I wn^2.")
-    w("# The blades start undeformed in rigid rotation (the steady-rotation equilibrium needs a held shaft).")
+    w("# The blades start from the steady-rotation equilibrium, found with the free shaft held at its start")
+    w("# angle (adapters/structure/multibody_model.hpp, shaft_holds) and released for the run.")
     w('name: "bo105_governor"')
     w('description: "BO105-like hingeless rotor on a free shaft with a speed governor: +1 deg collective step."')
 else:
@@ -290,9 +291,7 @@ for k in range(BLADES):
     w(f'    joints {{ name: "pitch{k}" type: REVOLUTE node_a: "hub" node_b: "b{k}_0" {vec("axis", e1)} driver {{ {drive} }} }}')
 if FREE_SHAFT:
     w('    joint_forces { joint: "shaft" coordinate: 0 actuator: "gov.shaft_torque" }')
-    w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} }}")
-else:
-    w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} steady_equilibrium: true }}")
+w(f"    initial_rotation {{ axis {{ z: 1 }} speed: {g(OMEGA)} steady_equilibrium: true }}")
 w('    solver { rho_inf: 0.6 modified_newton: true corotation_node: "hub" corotate_nodes: true extrapolated_predictor: true }')
 strip = (RADIUS * (1 - ROOT_CUTOUT)) / STATIONS
 for k in range(BLADES):

@@ -810,6 +810,21 @@ MultibodyModel buildMultibody(const cf::Multibody& c, bool lock_joints) {
     spring.damping = vec(e.damping()).asDiagonal();
     m.addRotationalSpringDamper(spring);
   }
+  if (const cf::MbInitialRotation& spin = c.initial_rotation(); spin.steady_equilibrium() && !lock_joints) {
+    const Vec3 axis = vec(spin.axis()).normalized();
+    for (int k = 0; k < c.joints_size(); ++k) {
+      const cf::MbJoint& j = c.joints(k);
+      const bool driven0 = j.has_driver() || std::any_of(j.drivers().begin(), j.drivers().end(),
+                                                         [](const cf::MbDriver& d) { return d.coordinate() == 0; });
+      if (j.type() != cf::MbJoint::REVOLUTE || driven0) continue;
+      // Through the spin axis: node B's reference position on it (a lag hinge at an offset has
+      // centrifugal stiffness and is left free).
+      const Vec3 at = vec(c.nodes(out.nodes.at(j.node_b())).position());
+      if (vec(j.axis()).normalized().cross(axis).norm() > 1e-9 || at.cross(axis).norm() > 1e-9 * (1.0 + at.norm()))
+        continue;
+      out.shaft_holds.push_back(m.addJointSpringDamper({out.joints[static_cast<std::size_t>(k)].id, 0, 0.0, 0.0, 0.0}));
+    }
+  }
   for (const auto& e : c.joint_forces()) {
     const int element = m.addJointSpringDamper({jointId(e.joint()), static_cast<int>(e.coordinate()), 0.0, 0.0, 0.0});
     out.joint_forces.push_back({element, e.actuator(), e.scale() == 0.0 ? 1.0 : e.scale(), e.offset()});

@@ -85,6 +85,11 @@ struct MultibodyModel {
   std::vector<MultibodyTorque> torques;
   std::vector<MultibodyJointForce> joint_forces;
   std::vector<structure::PointLoad> loads;  // the constant point loads
+  // Joint springs (stiffness 0) on every free revolute about the spin axis, through it, when
+  // initial_rotation.steady_equilibrium: a free shaft is a mechanism of the rotating-frame statics
+  // (nothing resists the rotor turning about its axis), so the equilibrium holds it with these
+  // (MultibodyServer) and releases them for the dynamics.
+  std::vector<int> shaft_holds;
 };
 
 // Every problem of the block that can be found without the rest of the case: names and references,

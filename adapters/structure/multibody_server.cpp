@@ -285,8 +285,14 @@ class MultibodyServer final : public runtime::Server {
     for (int i = 0; i < m.freeDofCount(); ++i)
       if (const int s = k.slot(i, i); s >= 0) diagonal = std::max(diagonal, std::abs(k.values[static_cast<std::size_t>(s)]));
     m.setConstraintScale(diagonal > 0.0 ? diagonal : 1.0);
+    // A free shaft is held at its start angle meanwhile (multibody_model.hpp, shaft_holds); without
+    // the hold its angle is arbitrary (a singular direction: the BO105 free-shaft case came out
+    // turned by -0.071 rad) and the azimuth of the start with it. The hold carries any net torque of
+    // the constant loads, as a driver would, deflecting by torque / diagonal.
+    for (const int hold : built_.shaft_holds) m.setJointSpringStiffness(hold, diagonal > 0.0 ? diagonal : 1.0);
     structure::StaticSolver solver(m);
     const structure::StaticResult result = solver.solve(1.0);
+    for (const int hold : built_.shaft_holds) m.setJointSpringStiffness(hold, 0.0);
     m.setFrameAngularVelocity(Vec3::Zero());
     if (!result.converged) fail("steady-rotation equilibrium (initial_rotation.steady_equilibrium): " + result.failure);
     m.updateJointAngles();

@@ -200,6 +200,9 @@ class StructuralModel {
   // The applied generalized force of joint spring `element` (JointSpringDamper::force); allowed after
   // finalize() (an actuator load held over the next step).
   void setJointSpringForce(int element, double force);
+  // Its stiffness (N m/rad or N/m, >= 0), also after finalize(): e.g. a spring that holds a free
+  // shaft during a steady-rotation equilibrium and is released (0) for the dynamics.
+  void setJointSpringStiffness(int element, double stiffness);
   int addJointStop(const JointStop& element);
   int addSpringDamper(const SpringDamper& element);
   int addRotationalSpringDamper(const RotationalSpringDamper& element);

@@ -128,6 +128,17 @@ void StructuralModel::setJointSpringForce(int element, double force) {
   jointSprings_[static_cast<std::size_t>(element)].force = force;
 }
 
+void StructuralModel::setJointSpringStiffness(int element, double stiffness) {
+  if (element < 0 || element >= static_cast<int>(jointSprings_.size())) {
+    throw std::out_of_range("setJointSpringStiffness: element = " + std::to_string(element) + " does not exist");
+  }
+  if (!(stiffness >= 0.0 && std::isfinite(stiffness))) {
+    throw std::invalid_argument("setJointSpringStiffness: stiffness = " + std::to_string(stiffness) +
+                                " must be finite and >= 0");
+  }
+  jointSprings_[static_cast<std::size_t>(element)].stiffness = stiffness;
+}
+
 int StructuralModel::addJointStop(const JointStop& e) {
   requireJointCoordinate("JointStop", e.joint, e.coordinate);
   if (!(e.lower < e.upper)) {

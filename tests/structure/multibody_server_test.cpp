@@ -328,6 +328,48 @@ TEST(MultibodyServer, SteadyRotationEquilibriumStartsStretched) {
               stretch, u_exact, worst);
 }
 
+// A free shaft (the governor cases: a revolute without a driver, the rotor speed from an applied
+// torque) is a mechanism of the rotating-frame statics: nothing resists the rotor turning about its
+// axis. The steady-rotation equilibrium holds it (multibody_model.hpp, shaft_holds) and so lands on
+// the driven shaft's equilibrium, at the start angle; unheld, the singular direction left the shipped
+// BO105 free-shaft rotor turned by -0.071 rad, and this one by 1.57 rad.
+TEST(MultibodyServer, SteadyRotationEquilibriumHoldsAFreeShaft) {
+  const std::string section =
+      "ea: 1e5 ga2: 1e5 ga3: 1e5 gj: 10 ei2: 20 ei3: 40 mass_per_length: 1 i22: 1e-5 i33: 1e-5";
+  const std::string sensors =
+      "  loads { node: \"n10\" force { y: 0.2 z: 0.5 } }\n"
+      "  bodies { name: \"hub_inertia\" node: \"hub\" mass: 2 inertia_diagonal { x: 1 y: 1 z: 1 } }\n"
+      "  sensors { name: \"tip_radial\" kind: NODE_POSITION target: \"n10\" component: 0 frame_node: \"hub\" }\n"
+      "  sensors { name: \"tip_z\" kind: NODE_POSITION target: \"n10\" component: 2 }\n"
+      "  sensors { name: \"shaft_angle\" kind: JOINT_ANGLE target: \"shaft\" }\n"
+      "  sensors { name: \"hub_x\" kind: NODE_POSITION target: \"n10\" component: 1 }\n";
+  const std::string driven = spinningBlade("held", 0.002, 10, 2, 10.0, section, "steady_equilibrium: true", sensors);
+  std::string free = driven;
+  const std::string driver = " driver { function { rate: 10 } }";
+  ASSERT_NE(free.find(driver), std::string::npos);
+  free.erase(free.find(driver), driver.size());
+  const auto start = [](const std::string& text) {
+    const cases::LoadedCase loaded = load(text);
+    auto server = adapters::makeMultibody(loaded.value, loaded.value.participants(0));
+    server->connect({}, {});
+    runtime::StepOutputs out;
+    server->initialize({}, out);
+    return out.sensors;
+  };
+  const std::vector<double> a = start(driven), b = start(free);
+  std::printf("[free-shaft equilibrium] driven: tip radial %.12f z %.3e y %.3e; free: %.12f %.3e %.3e, shaft %.2e rad\n",
+              a[0], a[1], a[3], b[0], b[1], b[3], b[2]);
+  EXPECT_GT(a[1], 1e-4);  // the tip load bends the blade: a non-trivial equilibrium
+  // The tip load's lag component is a torque of 0.2 N m about the shaft, which the hold carries as
+  // the driver does, deflecting by torque / k (k: the iteration matrix's largest diagonal): 1e-7
+  // rad here. Unheld, this case "converged" with the rotor turned by 1.57 rad (the dead load swung
+  // radial). TOLERANCE 1e-6 rad and 1e-6 m.
+  EXPECT_NEAR(b[2], 0.0, 1e-6);
+  EXPECT_NEAR(b[3], a[3], 1e-6);  // in-plane tip position: the rotor is not turned
+  EXPECT_NEAR(b[0], a[0], 1e-6);
+  EXPECT_NEAR(b[1], a[1], 1e-6);
+}
+
 // ------------------------------------------------------------------------------ case validation
 // A hub driven at 10 rad/s about z and a two-element blade clamped to it; one wet surface.
 const std::string kSmall = R"(name: "mb_small"
