@@ -115,7 +115,9 @@ class StructuralModel {
   int jointCount() const { return static_cast<int>(joints_.size()); }
   // The built-in joints' position equations x_B - x_A - R_A d = 0 (inertial components): for each,
   // the index of its first multiplier and its node B. A modified-Newton matrix co-rotated with the
-  // nodes turns these multipliers with node B (dynamic_solver.cpp, corotateNodes).
+  // nodes turns these multipliers with node B (dynamic_solver.cpp, corotateNodes). The library
+  // joints' equations are scalars of vectors and points carried by A and B, unchanged by a rigid
+  // rotation: their multipliers need no turn.
   std::vector<std::pair<int, int>> positionMultipliers() const;
   // Global equation index of (node, local dof 0..5), -1 when clamped.
   int dof(int node, int local) const { return dofMap_[static_cast<std::size_t>(6 * node + local)]; }
