@@ -92,7 +92,7 @@ int StructuralModel::addDistributedLoad(const DistributedLoad& load) {
 template <int N>
 void StructuralModel::distributedLoadTerms(const BeamElement<N>& beam, const DistributedLoad& load, double factor,
                                            Eigen::VectorXd& residual, CscMatrix* jacobian, const int* slots,
-                                           double* forceNorm) const {
+                                           double* forceNorm, const std::vector<Mat3>* rotationMaps) const {
   using Beam = BeamElement<N>;
   typename Beam::VecE f;
   typename Beam::MatE k;
@@ -105,6 +105,12 @@ void StructuralModel::distributedLoadTerms(const BeamElement<N>& beam, const Dis
   }
   if (forceNorm != nullptr) *forceNorm = std::max(*forceNorm, f.template lpNorm<Eigen::Infinity>());
   if (!tangent) return;
+  if (rotationMaps != nullptr) {
+    for (int j = 0; j < N; ++j) {
+      const Mat3& t = (*rotationMaps)[static_cast<std::size_t>(beam.nodes()[static_cast<std::size_t>(j)])];
+      k.template middleCols<3>(6 * j + 3) = k.template middleCols<3>(6 * j + 3) * t;
+    }
+  }
   for (int c = 0; c < 6 * N; ++c) {
     for (int r = 0; r < 6 * N; ++r) {
       const int slot = slots[6 * N * c + r];
@@ -114,13 +120,15 @@ void StructuralModel::distributedLoadTerms(const BeamElement<N>& beam, const Dis
 }
 
 void StructuralModel::addDistributedLoads(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian,
-                                          double* forceNorm) const {
+                                          double* forceNorm, const std::vector<Mat3>* rotationMaps) const {
   for (const DistributedLoad& load : distributedLoads_) {
     const auto e = static_cast<std::size_t>(load.beam);
     if (load.threeNode) {
-      distributedLoadTerms<3>(beams3_[e], load, loadFactor, residual, jacobian, &slots3_[324 * e], forceNorm);
+      distributedLoadTerms<3>(beams3_[e], load, loadFactor, residual, jacobian, &slots3_[324 * e], forceNorm,
+                              rotationMaps);
     } else {
-      distributedLoadTerms<2>(beams2_[e], load, loadFactor, residual, jacobian, &slots2_[144 * e], forceNorm);
+      distributedLoadTerms<2>(beams2_[e], load, loadFactor, residual, jacobian, &slots2_[144 * e], forceNorm,
+                              rotationMaps);
     }
   }
 }

@@ -20,8 +20,8 @@
 // exact variation of the interpolated rotation, so the tangent of r = f_int - f_ext gets
 //   K_ij += int N_i skew(R f_m) g_j ds (force rows; moment rows with R m_m), rotational columns j,
 // which makes Newton quadratic (not symmetric: a follower load is not conservative).
-// In a dynamic step the load stiffness is not multiplied by T(dU) (as for follower point loads):
-// the iteration matrix is then exact only to first order in the rotation increment of the step.
+// In a dynamic step the load stiffness's rotational columns are multiplied by T(dU), as for the
+// other configuration terms (and follower point loads), so the iteration matrix stays exact.
 #include "solvers/structure/beam_element.hpp"
 
 #include <string>

@@ -390,7 +390,7 @@ void scatterMatrix(const Eigen::Matrix<double, 6 * N, 6 * N>& k, const int* slot
 }  // namespace
 
 void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian,
-                                  double* forceNorm) const {
+                                  double* forceNorm, const std::vector<Mat3>* rotationMaps) const {
   for (const PointLoad& load : loads_) {
     const NodeState& s = state_[static_cast<std::size_t>(load.node)];
     const Vec3 f = loadFactor * (load.follower ? Vec3(s.rotation * load.force) : load.force);
@@ -405,10 +405,11 @@ void StructuralModel::addExternal(double loadFactor, Eigen::VectorXd& residual, 
       Mat6 k = Mat6::Zero();
       k.block<3, 3>(0, 3) = skew(f);
       k.block<3, 3>(3, 3) = skew(m);
+      if (rotationMaps != nullptr) k.middleCols<3>(3) = k.middleCols<3>(3) * (*rotationMaps)[static_cast<std::size_t>(load.node)];
       scatterMatrix<1>(k, &nodeSlots_[36 * static_cast<std::size_t>(load.node)], *jacobian);
     }
   }
-  addDistributedLoads(loadFactor, residual, jacobian, forceNorm);
+  addDistributedLoads(loadFactor, residual, jacobian, forceNorm, rotationMaps);
 }
 
 void StructuralModel::assembleSystem(const AssemblyOptions& opt, Eigen::VectorXd& residual,
@@ -502,7 +503,7 @@ void StructuralModel::assembleSystem(const AssemblyOptions& opt, Eigen::VectorXd
       }
     }
   }
-  addExternal(opt.loadFactor, residual, jacobian, &forceNorm);
+  addExternal(opt.loadFactor, residual, jacobian, &forceNorm, opt.rotationMaps);
   addForceElements(opt, residual, jacobian, forceNorm);
   double constraint = 0.0;
   if (!joints_.empty()) {

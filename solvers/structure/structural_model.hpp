@@ -234,13 +234,17 @@ class StructuralModel {
   template <int N>
   void scatter(const std::array<int, N>& nodes, const Eigen::Matrix<double, 6 * N, 1>& f,
                Eigen::VectorXd& residual) const;
+  // rotationMaps (AssemblyOptions::rotationMaps, null: identity): the follower load stiffness's
+  // rotational columns times T(dU), as for the other configuration terms of a dynamic step.
   void addExternal(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian,
-                   double* forceNorm = nullptr) const;
+                   double* forceNorm = nullptr, const std::vector<Mat3>* rotationMaps = nullptr) const;
   // Distributed loads (distributed_load.cpp): residual -= f_ext, jacobian += follower load stiffness.
-  void addDistributedLoads(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian, double* forceNorm) const;
+  void addDistributedLoads(double loadFactor, Eigen::VectorXd& residual, CscMatrix* jacobian, double* forceNorm,
+                           const std::vector<Mat3>* rotationMaps) const;
   template <int N>
   void distributedLoadTerms(const BeamElement<N>& beam, const DistributedLoad& load, double factor,
-                            Eigen::VectorXd& residual, CscMatrix* jacobian, const int* slots, double* forceNorm) const;
+                            Eigen::VectorXd& residual, CscMatrix* jacobian, const int* slots, double* forceNorm,
+                            const std::vector<Mat3>* rotationMaps) const;
   // Work of the distributed loads (load factor 1) at configuration `at` over the nodal increments.
   double distributedLoadWork(const std::vector<NodeState>& at, const std::vector<Vec6>& increment) const;
   struct JointData {

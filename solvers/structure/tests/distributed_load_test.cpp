@@ -148,6 +148,23 @@ TEST(DistributedLoad, FollowerTangentMatchesFiniteDifferences) {
   const Eigen::MatrixXd analytic = k.toDense();
   const Eigen::MatrixXd fd = testing::finiteDifferenceTangent(model, opt);
   const double err = (analytic - fd).lpNorm<Eigen::Infinity>() / fd.lpNorm<Eigen::Infinity>();
+  // A dynamic step maps each node's rotational unknown by T(dU) (AssemblyOptions::rotationMaps):
+  // every configuration term's rotational columns, the follower load stiffness's included, are
+  // the static ones times that node's T. TOLERANCE 1e-13 relative (round-off of the products).
+  std::vector<Mat3> maps;
+  for (int i = 0; i < model.nodeCount(); ++i) maps.push_back(tangentOperator(0.4 * randomVec(rng)));
+  AssemblyOptions mapped = opt;
+  mapped.rotationMaps = &maps;
+  CscMatrix km = model.jacobianPattern();
+  model.assembleSystem(mapped, r, &km);
+  Eigen::MatrixXd expected = analytic;
+  for (int i = 0; i < model.nodeCount(); ++i) {
+    const int d = model.dof(i, 3);
+    if (d >= 0) expected.middleCols<3>(d) = analytic.middleCols<3>(d) * maps[static_cast<std::size_t>(i)];
+  }
+  const double mapErr = (km.toDense() - expected).lpNorm<Eigen::Infinity>() / expected.lpNorm<Eigen::Infinity>();
+  std::printf("  with T(dU) maps: %.2e relative to the mapped static tangent\n", mapErr);
+  EXPECT_LT(mapErr, 1e-13);
   // The follower load stiffness alone: the check could not pass without it.
   model.clearDistributedLoads();
   CscMatrix kBeams = model.jacobianPattern();
