@@ -208,8 +208,7 @@ double UvlmSolver::farWakeDrift(const std::vector<WakeState>& wakes) const {
     const double den = m * saa - sa * sa;
     if (m < 2 || !(den > 0.0)) continue;
     drift += (m * sah - sa * sh) / den;
-    const Eigen::Vector3d xl = vec(w.nodes, static_cast<std::size_t>(last * (ns + 1) + ns));
-    height += axis.dot(xl - f.centre);
+    height += oldestTipHeight(w, k);
     ++count;
   }
   if (count == 0) return kNaN;
@@ -232,9 +231,8 @@ void UvlmSolver::appendFarWake(SegmentSoA& s, const WakeState& w, std::size_t su
   const HelicalFarWake& f = options_.far_wake;
   const int ns = static_cast<int>(surfaces_[surface].stations.size());
   const Eigen::Vector3d axis = f.axis.normalized();
-  const int per_rev = f.segments_per_revolution;
   const int n = farWakeSegments(w, surface, drift);
-  const double step_age = 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / per_rev;
+  const double step_age = farStepAge();
   const int last = w.rows - 1;
   const double age0 = w.age[static_cast<std::size_t>(last)];
   const double growth = 4.0 * kSquireAlpha * options_.core_growth_delta * options_.kinematic_viscosity;
@@ -265,18 +263,25 @@ void UvlmSolver::appendFarWake(SegmentSoA& s, const WakeState& w, std::size_t su
   }
 }
 
+double UvlmSolver::farStepAge() const {
+  const HelicalFarWake& f = options_.far_wake;
+  return 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / f.segments_per_revolution;
+}
+
+double UvlmSolver::oldestTipHeight(const WakeState& w, std::size_t surface) const {
+  const HelicalFarWake& f = options_.far_wake;
+  const int ns = static_cast<int>(surfaces_[surface].stations.size());
+  return f.axis.normalized().dot(vec(w.nodes, static_cast<std::size_t>((w.rows - 1) * (ns + 1) + ns)) - f.centre);
+}
+
 int UvlmSolver::farWakeSegments(const WakeState& w, std::size_t surface, double drift) const {
   const HelicalFarWake& f = options_.far_wake;
   const int per_rev = f.segments_per_revolution;
   int n = std::max(1, static_cast<int>(std::ceil(f.revolutions * per_rev)));
   if (f.min_depth > 0.0) {
     // The far end sits at the oldest tip node's height plus drift times the far wake's age span.
-    const int ns = static_cast<int>(surfaces_[surface].stations.size());
-    const Eigen::Vector3d axis = f.axis.normalized();
-    const double h0 = axis.dot(vec(w.nodes, static_cast<std::size_t>((w.rows - 1) * (ns + 1) + ns)) - f.centre);
-    const double step_age = 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / per_rev;
-    const double per_segment = std::abs(drift) * step_age;  // m along the axis
-    const double missing = f.min_depth - std::abs(h0);
+    const double per_segment = std::abs(drift) * farStepAge();  // m along the axis
+    const double missing = f.min_depth - std::abs(oldestTipHeight(w, surface));
     const int cap = static_cast<int>(std::ceil(f.max_revolutions * per_rev));
     if (missing > 0.0 && per_segment > 0.0) n = std::max(n, std::min(cap, static_cast<int>(std::ceil(missing / per_segment))));
   }
@@ -287,14 +292,10 @@ UvlmSolver::FarWakeExtent UvlmSolver::farWakeExtent(std::size_t surface) const {
   const WakeState& w = state_.wakes.at(surface);
   const double drift = farWakeDrift(state_.wakes);
   if (!farWakeAttached(w, drift)) return {};
-  const HelicalFarWake& f = options_.far_wake;
-  const int ns = static_cast<int>(surfaces_[surface].stations.size());
-  const Eigen::Vector3d axis = f.axis.normalized();
-  const double h0 = axis.dot(vec(w.nodes, static_cast<std::size_t>((w.rows - 1) * (ns + 1) + ns)) - f.centre);
   const int n = farWakeSegments(w, surface, drift);
-  const double step_age = 2.0 * std::numbers::pi / std::abs(f.rotation_rate) / f.segments_per_revolution;
-  // Downstream is where the wake drifts (drift and h0 share their sign when attached).
-  return {static_cast<double>(n) / f.segments_per_revolution, std::abs(h0 + drift * n * step_age)};
+  // Downstream is where the wake drifts (drift and the height share their sign when attached).
+  return {static_cast<double>(n) / options_.far_wake.segments_per_revolution,
+          std::abs(oldestTipHeight(w, surface) + drift * n * farStepAge())};
 }
 
 void UvlmSolver::appendWakeNodes(PointSoA& targets) const {

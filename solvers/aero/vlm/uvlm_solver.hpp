@@ -203,6 +203,9 @@ class UvlmSolver {
   void appendFarWake(SegmentSoA& s, const WakeState& w, std::size_t surface, double drift) const;
   // Segments per filament of the far wake continuing w (revolutions, or more for min_depth).
   int farWakeSegments(const WakeState& w, std::size_t surface, double drift) const;
+  double farStepAge() const;  // s of wake age per far-wake segment
+  // Axial position (m, along far_wake.axis from its centre) of the surface's oldest tip node.
+  double oldestTipHeight(const WakeState& w, std::size_t surface) const;
   Eigen::MatrixXd influenceMatrix(const Eigen::Vector3d* steady_direction, double steady_length) const;
   bool latticeMovedRigidly() const;
   // The wake convection of the next step: the option, or prescribed during the start-up.

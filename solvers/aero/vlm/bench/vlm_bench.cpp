@@ -26,6 +26,7 @@
 
 #include "solvers/aero/vlm/bench/peak_kernels.hpp"
 #include "solvers/aero/vlm/biot_savart.hpp"
+#include "solvers/aero/vlm/tests/test_rotors.hpp"
 #include "solvers/aero/vlm/tests/test_wakes.hpp"
 #include "solvers/aero/vlm/tree_evaluator.hpp"
 #include "solvers/aero/vlm/uvlm_solver.hpp"
@@ -165,7 +166,7 @@ double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvalua
   return t;
 }
 
-// The four-blade hover rotor of cases/vlm_hover_free_wake.case (R 5 m, chord 0.3142 m, 8 equal
+// The four-blade hover rotor of cases/vlm_hover_free_wake.case (testing::HoverRotor: R 5 m, chord 0.3142 m, 8 equal
 // strips from 0.2 R, -8 deg twist, 6 deg collective, 30 rad/s, one chordwise panel) at 5-degree
 // steps with 4 revolutions of free wake (288 node rows per blade, Adams-Bashforth 2). The wake is
 // built by the prescribed start (convected at the closed-form momentum inflow, 6.28 m/s, until it
@@ -174,59 +175,28 @@ double olafRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvalua
 double hoverRotorSecondsPerRev(int threads, const swashplate::vlm::VelocityEvaluator* tree, double* cpu_seconds,
                                double* thrust, double* interactions) {
   using namespace swashplate::vlm;
-  const int nb = 4, ns = 8, rows = 288, per_rev = 72;
-  const double omega = 30.0, dpsi = 5.0 * std::numbers::pi / 180.0, dt = dpsi / omega;
-  const double collective = 6.0 * std::numbers::pi / 180.0;
-  SurfaceDefinition blade;
-  blade.chordwise_panels = 1;
-  for (int j = 0; j < ns; ++j) {
-    StationGeometry g;
-    g.span_start = 1.0 + 0.5 * j;
-    g.span_end = g.span_start + 0.5;
-    g.span_position = g.span_start + 0.25;
-    g.chord = 0.1 * std::numbers::pi;
-    g.twist = (4.0 - 0.8 * j) * std::numbers::pi / 180.0;
-    blade.stations.push_back(g);
-  }
+  const testing::HoverRotor rotor;
+  const int rows = 288, per_rev = 72;
+  const double dpsi = 5.0 * std::numbers::pi / 180.0, dt = dpsi / testing::HoverRotor::kOmega;
   SolverOptions opt;
   opt.max_wake_rows = rows;
   opt.threads = threads;
   opt.prescribed_start = true;
-  opt.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, -6.2832);
-  UvlmSolver solver(std::vector<SurfaceDefinition>(nb, blade), opt);
+  opt.prescribed_inflow = Eigen::Vector3d(0.0, 0.0, -testing::closedFormInflow());
+  UvlmSolver solver(rotor.surfaces(), opt);
   const DirectEvaluator direct(threads);
   CountingEvaluator counter(tree != nullptr ? tree : &direct);
   solver.setEvaluator(&counter);
-  auto kin = [&](int n) {
-    std::vector<std::vector<StationKinematics>> k(nb);
-    for (int b = 0; b < nb; ++b) {
-      const Eigen::Matrix3d rz =
-          Eigen::AngleAxisd(n * dpsi + 2.0 * std::numbers::pi * b / nb, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      const Eigen::Matrix3d pitch = Eigen::AngleAxisd(collective, Eigen::Vector3d::UnitX()).toRotationMatrix();
-      for (const StationGeometry& g : blade.stations) {
-        StationKinematics st;
-        st.position = rz * Eigen::Vector3d(g.span_position, 0.0, 0.0);
-        st.orientation = Eigen::Quaterniond(rz * pitch);
-        st.angular_velocity = Eigen::Vector3d(0.0, 0.0, omega);
-        st.velocity = st.angular_velocity.cross(st.position);
-        k[static_cast<std::size_t>(b)].push_back(st);
-      }
-    }
-    return k;
-  };
   int n = 0;
-  for (; n <= rows; ++n) solver.step(kin(n), Eigen::Vector3d::Zero(), dt);  // full length: free from here
+  for (; n <= rows; ++n) solver.step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dt);  // full length: free from here
   const auto t0 = Clock::now();
   const double c0 = processCpuSeconds();
   counter.interactions = 0.0;
-  for (const int end = n + per_rev; n < end; ++n) solver.step(kin(n), Eigen::Vector3d::Zero(), dt);
+  for (const int end = n + per_rev; n < end; ++n) solver.step(rotor.kinematics(n * dpsi), Eigen::Vector3d::Zero(), dt);
   const double t = seconds(t0, Clock::now());
   *cpu_seconds = processCpuSeconds() - c0;
   *interactions = counter.interactions;
-  double fz = 0.0;
-  for (int b = 0; b < nb; ++b)
-    for (const auto& l : solver.loads(static_cast<std::size_t>(b))) fz += l.force.z();
-  *thrust = fz;
+  *thrust = testing::HoverRotor::thrust(solver);
   return t;
 }
 
@@ -522,7 +492,7 @@ int main(int argc, char** argv) {
     TreeOptions tree_options;
     tree_options.threads = 2;
     const TreeEvaluator hover_tree_evaluator(tree_options);
-    const double period = 2.0 * std::numbers::pi / 30.0;  // s, one revolution at 30 rad/s
+    const double period = 2.0 * std::numbers::pi / testing::HoverRotor::kOmega;  // s, one revolution
     for (const bool with_tree : {false, true}) {
       double cpu = 0.0, thrust = 0.0, interactions = 0.0;
       const double t = hoverRotorSecondsPerRev(2, with_tree ? &hover_tree_evaluator : nullptr, &cpu, &thrust,
